@@ -1,0 +1,362 @@
+//! The vehicle, its inclination-dependent turn radius, and the validated planning problem.
+//!
+//! Everything here is pure: constructors check their inputs and return a typed error, so that a
+//! [`Problem`] that exists is one the solver can always work on (finite, normalised directions,
+//! a physically meaningful vehicle, start and goal far enough apart).
+
+use nalgebra::{Unit, Vector3};
+use thiserror::Error;
+
+/// Standard gravity (m/s^2), the default when a request gives none.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Smallest Euclidean norm accepted for a direction vector before it is normalised.
+///
+/// A direction is only a direction; a vector shorter than this is far more likely to be a client
+/// bug (a zero vector with rounding noise) than an intent, and normalising it would amplify noise.
+pub const MIN_DIRECTION_NORM: f64 = 1e-9;
+
+/// Largest accepted ratio of the start-goal distance to the vertical turn radius.
+///
+/// Beyond it the arcs are below the floating-point resolution of the straight segment and no
+/// geometry can be verified meaningfully.
+pub const MAX_DISTANCE_RATIO: f64 = 1e9;
+
+/// Why a vehicle or a problem could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModelError {
+    /// Airspeed must be finite and positive.
+    #[error("airspeed must be a finite number > 0 m/s, got {0}")]
+    Airspeed(f64),
+    /// Load factor must be finite and above one (a level turn needs lift above weight).
+    #[error("max_load_factor must be a finite number > 1, got {0}")]
+    LoadFactor(f64),
+    /// Gravity must be finite and positive.
+    #[error("gravity must be a finite number > 0 m/s^2, got {0}")]
+    Gravity(f64),
+    /// Radii must satisfy `0 < r_h < r_v`, both finite.
+    #[error("turn radii must be finite with 0 < horizontal ({horizontal}) < vertical ({vertical}) m")]
+    Radii {
+        /// Given horizontal turn radius.
+        horizontal: f64,
+        /// Given vertical turn radius.
+        vertical: f64,
+    },
+    /// The parameters are individually valid but the derived radii are not finite and positive.
+    #[error("the vehicle's turn radii are not representable (r_h = {horizontal}, r_v = {vertical} m)")]
+    Unrepresentable {
+        /// Derived horizontal turn radius.
+        horizontal: f64,
+        /// Derived vertical turn radius.
+        vertical: f64,
+    },
+    /// A position coordinate is not finite.
+    #[error("position must have three finite coordinates")]
+    Position,
+    /// A direction is not finite or too short to normalise.
+    #[error("direction must be finite with norm >= {MIN_DIRECTION_NORM:e}, got norm {0:e}")]
+    Direction(f64),
+    /// Start and goal fail the existence check `|Xf - X0| > 4 r_v`.
+    #[error("distance {distance:.3} m must exceed 4*r_v = {min_distance:.3} m")]
+    TooClose {
+        /// `|Xf - X0|` in metres.
+        distance: f64,
+        /// `4 r_v` in metres.
+        min_distance: f64,
+    },
+    /// Start and goal are too far apart for the turn radius (or their distance overflows).
+    #[error(
+        "distance {distance:e} m exceeds {MAX_DISTANCE_RATIO:e} * r_v = {max_distance:e} m; the turns would be below numerical resolution"
+    )]
+    TooFar {
+        /// `|Xf - X0|` in metres.
+        distance: f64,
+        /// The largest distance accepted for this vehicle, in metres.
+        max_distance: f64,
+    },
+}
+
+/// A fixed-wing vehicle flying at constant airspeed with a bounded load factor.
+///
+/// The minimum turn radius in a plane inclined by `psi` to the horizontal is
+/// `r(psi) = va^2 / (g * (-sin psi + sqrt(eta^2 + sin^2 psi - 1)))` (MODEL.md), evaluated here in the
+/// cancellation-free form `r = c * (s + sqrt(m + s^2))` with `s = sin psi`, `m = eta^2 - 1`,
+/// `c = va^2 / (g m)`, which stays accurate when `eta` is close to one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vehicle {
+    airspeed: f64,
+    load_factor: f64,
+    gravity: f64,
+    /// `eta^2 - 1`.
+    m: f64,
+    /// `va^2 / (g (eta^2 - 1))`.
+    c: f64,
+    r_h: f64,
+    r_v: f64,
+}
+
+impl Vehicle {
+    /// A vehicle from airspeed (m/s), maximum load factor and gravity (m/s^2).
+    ///
+    /// # Errors
+    /// [`ModelError::Airspeed`], [`ModelError::LoadFactor`], [`ModelError::Gravity`] for a
+    /// non-finite or out-of-range parameter; [`ModelError::Unrepresentable`] when the derived radii
+    /// overflow or underflow.
+    pub fn from_performance(airspeed: f64, load_factor: f64, gravity: f64) -> Result<Self, ModelError> {
+        if !(airspeed.is_finite() && airspeed > 0.0) {
+            return Err(ModelError::Airspeed(airspeed));
+        }
+        if !(load_factor.is_finite() && load_factor > 1.0) {
+            return Err(ModelError::LoadFactor(load_factor));
+        }
+        if !(gravity.is_finite() && gravity > 0.0) {
+            return Err(ModelError::Gravity(gravity));
+        }
+        // eta^2 - 1 = (eta - 1)(eta + 1) keeps precision for eta just above one.
+        let m = (load_factor - 1.0) * (load_factor + 1.0);
+        let c = airspeed * airspeed / (gravity * m);
+        Self::finish(airspeed, load_factor, gravity, m, c)
+    }
+
+    /// A vehicle from its horizontal and vertical minimum turn radii (m), `0 < r_h < r_v`.
+    ///
+    /// With `rho = r_v / r_h`: `eta = (rho^2 + 1) / (rho^2 - 1)` and `va^2 / g = r_v (eta - 1)`;
+    /// the airspeed is reported for standard gravity.
+    ///
+    /// # Errors
+    /// [`ModelError::Radii`] unless both radii are finite and `0 < r_h < r_v`;
+    /// [`ModelError::Unrepresentable`] when the radii are so close that the load factor overflows.
+    pub fn from_radii(horizontal: f64, vertical: f64) -> Result<Self, ModelError> {
+        if !(horizontal.is_finite() && vertical.is_finite() && horizontal > 0.0 && horizontal < vertical) {
+            return Err(ModelError::Radii { horizontal, vertical });
+        }
+        let rho = vertical / horizontal;
+        let rho2m1 = (rho - 1.0) * (rho + 1.0);
+        let load_factor = 1.0 + 2.0 / rho2m1;
+        // m = eta^2 - 1 = 4 rho^2 / (rho^2 - 1)^2 and c = r_v (rho^2 - 1) / (2 rho^2), in closed form.
+        let m = 4.0 * rho * rho / (rho2m1 * rho2m1);
+        let c = vertical * rho2m1 / (2.0 * rho * rho);
+        let va2_over_g = vertical * 2.0 / rho2m1;
+        let airspeed = (va2_over_g * STANDARD_GRAVITY).sqrt();
+        if !(load_factor.is_finite() && m.is_finite() && airspeed.is_finite()) {
+            return Err(ModelError::Unrepresentable { horizontal, vertical });
+        }
+        Self::finish(airspeed, load_factor, STANDARD_GRAVITY, m, c)
+    }
+
+    fn finish(airspeed: f64, load_factor: f64, gravity: f64, m: f64, c: f64) -> Result<Self, ModelError> {
+        let r_h = c * m.sqrt();
+        let r_v = c * (1.0 + (m + 1.0).sqrt());
+        let ok = |r: f64| r.is_finite() && r > 0.0 && r.is_normal();
+        if !(ok(r_h) && ok(r_v) && ok(c) && m.is_finite() && r_h < r_v) {
+            return Err(ModelError::Unrepresentable { horizontal: r_h, vertical: r_v });
+        }
+        Ok(Self { airspeed, load_factor, gravity, m, c, r_h, r_v })
+    }
+
+    /// Airspeed in m/s.
+    pub fn airspeed(&self) -> f64 {
+        self.airspeed
+    }
+
+    /// Maximum load factor (dimensionless, > 1).
+    pub fn load_factor(&self) -> f64 {
+        self.load_factor
+    }
+
+    /// Gravity in m/s^2.
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+
+    /// Minimum turn radius of a horizontal turn, `r(0)`, in metres (the smallest of all planes).
+    pub fn horizontal_radius(&self) -> f64 {
+        self.r_h
+    }
+
+    /// Minimum turn radius of a vertical loop, `r(pi/2)`, in metres (the largest of all planes).
+    pub fn vertical_radius(&self) -> f64 {
+        self.r_v
+    }
+
+    /// Minimum turn radius (m) in a plane inclined by `inclination` radians to the horizontal.
+    ///
+    /// Only `|sin(inclination)|` matters: a plane tilted either way has the same radius.
+    pub fn radius(&self, inclination: f64) -> f64 {
+        self.radius_from_sin(inclination.sin().abs())
+    }
+
+    /// Minimum turn radius (m) for a plane with `sin(psi) = s`, `s` in `[0, 1]`.
+    #[inline]
+    pub fn radius_from_sin(&self, s: f64) -> f64 {
+        self.c * (s + (self.m + s * s).sqrt())
+    }
+
+    /// The law's constants `(c, m)` with `r(s) = c (s + sqrt(m + s^2))`, for the solver.
+    pub(crate) fn law(&self) -> (f64, f64) {
+        (self.c, self.m)
+    }
+}
+
+/// A position and a unit flight direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Position in metres.
+    pub position: Vector3<f64>,
+    /// Unit flight direction.
+    pub direction: Unit<Vector3<f64>>,
+}
+
+impl Pose {
+    /// A pose from a position and any finite direction of norm at least [`MIN_DIRECTION_NORM`].
+    ///
+    /// # Errors
+    /// [`ModelError::Position`] for a non-finite coordinate, [`ModelError::Direction`] for a
+    /// non-finite or too-short direction.
+    pub fn new(position: Vector3<f64>, direction: Vector3<f64>) -> Result<Self, ModelError> {
+        if !position.iter().all(|c| c.is_finite()) {
+            return Err(ModelError::Position);
+        }
+        Ok(Self { position, direction: unit_direction(direction)? })
+    }
+}
+
+/// Normalises a direction, refusing non-finite or too-short vectors.
+///
+/// The vector is first divided by its largest component so that the norm neither overflows
+/// (components near `1e308`) nor underflows.
+pub fn unit_direction(v: Vector3<f64>) -> Result<Unit<Vector3<f64>>, ModelError> {
+    if !v.iter().all(|c| c.is_finite()) {
+        return Err(ModelError::Direction(f64::NAN));
+    }
+    let scale = v.amax();
+    let norm = if scale > 0.0 { scale * (v / scale).norm() } else { 0.0 };
+    if !(norm >= MIN_DIRECTION_NORM) {
+        return Err(ModelError::Direction(norm));
+    }
+    Ok(Unit::new_normalize(v / scale))
+}
+
+/// A validated planning problem: the only way into the solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Problem {
+    start: Pose,
+    goal: Pose,
+    vehicle: Vehicle,
+}
+
+impl Problem {
+    /// Checks the existence condition `|Xf - X0| > 4 r_v` (MODEL.md) and the numerical range.
+    ///
+    /// # Errors
+    /// [`ModelError::TooClose`] when the existence check fails; [`ModelError::TooFar`] when the
+    /// distance overflows or exceeds [`MAX_DISTANCE_RATIO`] vertical radii.
+    pub fn new(start: Pose, goal: Pose, vehicle: Vehicle) -> Result<Self, ModelError> {
+        let distance = (goal.position - start.position).norm();
+        let min_distance = 4.0 * vehicle.vertical_radius();
+        let max_distance = MAX_DISTANCE_RATIO * vehicle.vertical_radius();
+        if !distance.is_finite() || distance > max_distance {
+            return Err(ModelError::TooFar { distance, max_distance });
+        }
+        if !(distance > min_distance) {
+            return Err(ModelError::TooClose { distance, min_distance });
+        }
+        Ok(Self { start, goal, vehicle })
+    }
+
+    /// Start pose.
+    pub fn start(&self) -> &Pose {
+        &self.start
+    }
+
+    /// Goal pose.
+    pub fn goal(&self) -> &Pose {
+        &self.goal
+    }
+
+    /// Vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// `|Xf - X0|` in metres.
+    pub fn distance(&self) -> f64 {
+        (self.goal.position - self.start.position).norm()
+    }
+
+    /// `4 r_v` in metres: the existence threshold.
+    pub fn min_distance(&self) -> f64 {
+        4.0 * self.vehicle.vertical_radius()
+    }
+
+    /// The same manoeuvre flown backwards: from the goal with `-v2` to the start with `-v1`.
+    pub fn reversed(&self) -> Self {
+        let flip = |p: &Pose| Pose { position: p.position, direction: -p.direction };
+        Self { start: flip(&self.goal), goal: flip(&self.start), vehicle: self.vehicle }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn radius_law_matches_the_paper_example() {
+        let v = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+        assert_relative_eq!(v.horizontal_radius(), 34.5567, epsilon = 1e-3);
+        assert_relative_eq!(v.vertical_radius(), 114.5643, epsilon = 1e-3);
+        assert_relative_eq!(v.radius(0.0), v.horizontal_radius(), max_relative = 1e-14);
+        assert_relative_eq!(v.radius(std::f64::consts::FRAC_PI_2), v.vertical_radius(), max_relative = 1e-14);
+        // The textbook form, for an intermediate inclination.
+        let psi: f64 = 0.7;
+        let textbook =
+            15.0f64.powi(2) / (9.81 * (-psi.sin() + (1.2002f64.powi(2) + psi.sin().powi(2) - 1.0).sqrt()));
+        assert_relative_eq!(v.radius(psi), textbook, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn both_vehicle_forms_agree() {
+        let a = Vehicle::from_performance(21.0, 1.7, STANDARD_GRAVITY).unwrap();
+        let b = Vehicle::from_radii(a.horizontal_radius(), a.vertical_radius()).unwrap();
+        for psi in [0.0, 0.3, 1.0, 1.5] {
+            assert_relative_eq!(a.radius(psi), b.radius(psi), max_relative = 1e-12);
+        }
+        assert_relative_eq!(b.load_factor(), 1.7, max_relative = 1e-12);
+        assert_relative_eq!(b.airspeed(), 21.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn invalid_vehicles_are_typed_errors() {
+        assert!(matches!(Vehicle::from_performance(0.0, 1.2, 9.81), Err(ModelError::Airspeed(_))));
+        assert!(matches!(Vehicle::from_performance(f64::NAN, 1.2, 9.81), Err(ModelError::Airspeed(_))));
+        assert!(matches!(Vehicle::from_performance(10.0, 1.0, 9.81), Err(ModelError::LoadFactor(_))));
+        assert!(matches!(Vehicle::from_performance(10.0, 1.2, -1.0), Err(ModelError::Gravity(_))));
+        assert!(matches!(
+            Vehicle::from_performance(1e200, 1.2, 1e-200),
+            Err(ModelError::Unrepresentable { .. })
+        ));
+        assert!(matches!(Vehicle::from_radii(10.0, 10.0), Err(ModelError::Radii { .. })));
+        assert!(matches!(Vehicle::from_radii(0.0, 10.0), Err(ModelError::Radii { .. })));
+        assert!(matches!(Vehicle::from_radii(20.0, 10.0), Err(ModelError::Radii { .. })));
+    }
+
+    #[test]
+    fn directions_are_normalised_or_refused() {
+        let d = unit_direction(Vector3::new(1e300, 1e300, 0.0)).unwrap();
+        assert_relative_eq!(d.x, std::f64::consts::FRAC_1_SQRT_2, epsilon = 1e-15);
+        assert!(unit_direction(Vector3::zeros()).is_err());
+        assert!(unit_direction(Vector3::new(1e-10, 0.0, 0.0)).is_err());
+        assert!(unit_direction(Vector3::new(f64::INFINITY, 0.0, 0.0)).is_err());
+        assert!(unit_direction(Vector3::new(1e-9, 0.0, 0.0)).is_ok());
+    }
+
+    #[test]
+    fn the_existence_check_states_both_numbers() {
+        let v = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+        let s = Pose::new(Vector3::zeros(), Vector3::y()).unwrap();
+        let g = Pose::new(Vector3::new(300.0, 0.0, 0.0), Vector3::y()).unwrap();
+        let err = Problem::new(s, g, v).unwrap_err();
+        assert!(err.to_string().contains("300.000") && err.to_string().contains("458.2"), "{err}");
+    }
+}

@@ -1,0 +1,1 @@
+//! Evaluating and sampling a built path by arc length.

@@ -1,0 +1,382 @@
+//! The CSC solver: all four candidates (short/long initial arc x short/long final arc) with
+//! verified geometry, and the optimal one.
+//!
+//! Pipeline for one [`Problem`]:
+//! 1. [`seed`]: a coarse search of the tangent-direction sphere in arc-angle charts finds seeds
+//!    for every root of every type, including roots beside the U-turn singularities.
+//! 2. [`closure`]: each seed is polished by damped Newton on the closure equations written in
+//!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
+//!    actually converged to, whatever type its seed was for.
+//! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
+//!    count. For each type the shortest verified root is reported.
+//!
+//! # Degenerate inputs
+//! - Straight-line configuration (`v1 = v2 = (Xf - X0)/|Xf - X0|`): CSC1 is the straight segment,
+//!   both arcs of angle 0 and length 0 (reported with the radius of the least inclined plane through
+//!   the direction). CSC2..CSC4 contain full loops.
+//! - `x` parallel to `v` (arc angle 0 or a full loop of `2 pi`): the arc's plane is free; the least
+//!   inclined plane through `v` (smallest radius) is reported. A zero-angle arc has length 0.
+//! - Vertical `v1` or `v2`: every plane through it is vertical, radius `r_v`; answers are finite.
+//! - Exactly reversed headings and a goal straight behind the start: the initial or final arc is
+//!   (close to) a half turn; the arc-angle form handles it, and every type is either a verified path
+//!   or "no solution".
+//! - A type may have no root although the existence check passes: it is reported as
+//!   [`Candidate::NotFound`] with a reason, never as a guess.
+
+mod closure;
+mod seed;
+pub mod verify;
+
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+
+use nalgebra::{Unit, Vector3};
+
+use crate::model::Problem;
+use closure::{Frame, Root, polish, sin_inclination};
+pub use verify::{Verification, VerifyError};
+
+/// Arc angles this close to `0` or `2 pi` are a zero-length arc or a full loop, whose plane is free.
+pub const DEGENERATE_ANGLE: f64 = 1e-9;
+
+/// Whether an arc turns the short way (by `theta <= pi`) or the long way (by `2 pi - theta`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ArcKind {
+    /// Turns by `theta` in `[0, pi]`.
+    Short,
+    /// Turns by `2 pi - theta` in `[pi, 2 pi]`.
+    Long,
+}
+
+impl ArcKind {
+    /// `"short"` or `"long"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Short => "short",
+            Self::Long => "long",
+        }
+    }
+}
+
+/// The four CSC candidate types, in the fixed order of MODEL.md.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CscType {
+    /// Short initial arc, short final arc.
+    Csc1,
+    /// Short initial arc, long final arc.
+    Csc2,
+    /// Long initial arc, short final arc.
+    Csc3,
+    /// Long initial arc, long final arc.
+    Csc4,
+}
+
+impl CscType {
+    /// All four, in order.
+    pub const ALL: [Self; 4] = [Self::Csc1, Self::Csc2, Self::Csc3, Self::Csc4];
+
+    /// `"CSC1"` .. `"CSC4"`.
+    pub fn id(self) -> &'static str {
+        match self {
+            Self::Csc1 => "CSC1",
+            Self::Csc2 => "CSC2",
+            Self::Csc3 => "CSC3",
+            Self::Csc4 => "CSC4",
+        }
+    }
+
+    /// The type with these arc kinds.
+    pub fn from_kinds(initial: ArcKind, final_: ArcKind) -> Self {
+        match (initial, final_) {
+            (ArcKind::Short, ArcKind::Short) => Self::Csc1,
+            (ArcKind::Short, ArcKind::Long) => Self::Csc2,
+            (ArcKind::Long, ArcKind::Short) => Self::Csc3,
+            (ArcKind::Long, ArcKind::Long) => Self::Csc4,
+        }
+    }
+
+    /// Kind of the initial arc.
+    pub fn initial(self) -> ArcKind {
+        match self {
+            Self::Csc1 | Self::Csc2 => ArcKind::Short,
+            Self::Csc3 | Self::Csc4 => ArcKind::Long,
+        }
+    }
+
+    /// Kind of the final arc.
+    pub fn final_(self) -> ArcKind {
+        match self {
+            Self::Csc1 | Self::Csc3 => ArcKind::Short,
+            Self::Csc2 | Self::Csc4 => ArcKind::Long,
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl fmt::Display for CscType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.id())
+    }
+}
+
+/// A circular arc flown at constant radius in one plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arc {
+    /// Centre of the circle, metres.
+    pub center: Vector3<f64>,
+    /// Radius, metres: the radius law of this arc's plane.
+    pub radius: f64,
+    /// Unit right-hand rotation axis (the plane's normal): rotating `start` about it through
+    /// `center` by `angle` gives `end`; the flight direction at `p` is `axis x (p - center) / radius`.
+    pub axis: Unit<Vector3<f64>>,
+    /// Turn angle in `[0, 2 pi]`, radians.
+    pub angle: f64,
+    /// Inclination `psi` of the arc's plane to the horizontal, in `[0, pi/2]`, radians.
+    pub inclination: f64,
+    /// First point, metres.
+    pub start: Vector3<f64>,
+    /// Last point, metres.
+    pub end: Vector3<f64>,
+    /// `radius * angle`, metres.
+    pub length: f64,
+}
+
+impl Arc {
+    /// Position and unit direction after flying `s` metres along the arc (`0 <= s <= length`).
+    pub fn pose_at(&self, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let w = self.start - self.center;
+        let t0 = self.axis.cross(&w) / self.radius;
+        let (sp, cp) = (s / self.radius).sin_cos();
+        // Rotation of w about the axis (w is normal to it): cos(phi) w + sin(phi) axis x w.
+        let position = self.center + w * cp + t0 * (sp * self.radius);
+        let direction = t0 * cp - w * (sp / self.radius);
+        (position, direction)
+    }
+}
+
+/// The straight segment between the arcs' tangent points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Straight {
+    /// Tangent point `P1`, metres.
+    pub start: Vector3<f64>,
+    /// Tangent point `P2`, metres.
+    pub end: Vector3<f64>,
+    /// Unit direction `x`.
+    pub direction: Unit<Vector3<f64>>,
+    /// `|P2 - P1|`, metres (may be 0).
+    pub length: f64,
+}
+
+/// A verified CSC path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CscPath {
+    /// Which of the four types this is.
+    pub kind: CscType,
+    /// The initial arc, from the start pose to `P1`.
+    pub initial: Arc,
+    /// The straight segment `P1 -> P2`.
+    pub straight: Straight,
+    /// The final arc, from `P2` to the goal pose.
+    pub final_arc: Arc,
+    /// Total length: the three pieces added up, metres.
+    pub length: f64,
+    /// What the independent geometric check measured.
+    pub verification: Verification,
+    /// Largest closure residual at the root, metres.
+    pub residual: f64,
+}
+
+/// Why a type has no path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NoSolution {
+    /// No root of the closure equations of this type was found.
+    NoRoot,
+    /// Roots were found but none passed geometric verification (the first failure is kept).
+    Unverified(VerifyError),
+}
+
+impl fmt::Display for NoSolution {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NoRoot => f.write_str("no tangent line closes this combination of arcs"),
+            Self::Unverified(e) => {
+                write!(f, "the only tangent lines found fail geometric verification ({e})")
+            }
+        }
+    }
+}
+
+/// One of the four candidates.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Candidate {
+    /// The shortest verified path of this type.
+    Found(CscPath),
+    /// This type has no path, and why.
+    NotFound(CscType, NoSolution),
+}
+
+impl Candidate {
+    /// The candidate's type.
+    pub fn kind(&self) -> CscType {
+        match self {
+            Self::Found(p) => p.kind,
+            Self::NotFound(k, _) => *k,
+        }
+    }
+
+    /// The path, if found.
+    pub fn path(&self) -> Option<&CscPath> {
+        match self {
+            Self::Found(p) => Some(p),
+            Self::NotFound(..) => None,
+        }
+    }
+}
+
+/// The solver's answer for one problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// CSC1..CSC4, in that order.
+    pub candidates: [Candidate; 4],
+    /// The shortest found candidate, if any.
+    pub optimal: Option<CscType>,
+}
+
+impl Plan {
+    /// The optimal path, if any.
+    pub fn optimal_path(&self) -> Option<&CscPath> {
+        self.optimal.and_then(|k| self.candidates[k.index()].path())
+    }
+}
+
+/// Plans the four CSC candidates for `problem`.
+///
+/// Every returned path has passed [`verify::verify`]; a type without a verified path is
+/// [`Candidate::NotFound`] with its reason.
+pub fn plan(problem: &Problem) -> Plan {
+    let frame = Frame::new(problem);
+    let reversed = Frame::new(&problem.reversed());
+    let mut seeds: [Vec<seed::Seed>; 4] = Default::default();
+    seed::seeds(&frame, &frame, seed::Chart::Forward, &mut seeds);
+    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, &mut seeds);
+
+    let mut best: [Option<CscPath>; 4] = [None; 4];
+    let mut failure: [Option<VerifyError>; 4] = Default::default();
+    for seed in seeds.iter().flatten() {
+        let Some(root) = polish(&frame, seed.p) else { continue };
+        for (kind, path) in build(problem, &frame, &root) {
+            let slot = kind.index();
+            match verify::verify(problem, &path) {
+                Ok(verification) => {
+                    if best[slot].is_none_or(|b| path.length < b.length) {
+                        best[slot] = Some(CscPath { verification, ..path });
+                    }
+                }
+                Err(e) => failure[slot] = Some(e),
+            }
+        }
+    }
+
+    let candidates = CscType::ALL.map(|kind| match best[kind.index()] {
+        Some(path) => Candidate::Found(path),
+        None => Candidate::NotFound(
+            kind,
+            failure[kind.index()].take().map_or(NoSolution::NoRoot, NoSolution::Unverified),
+        ),
+    });
+    let optimal = candidates
+        .iter()
+        .filter_map(Candidate::path)
+        .min_by(|a, b| a.length.total_cmp(&b.length))
+        .map(|p| p.kind);
+    Plan { candidates, optimal }
+}
+
+/// Builds the explicit geometry of a root, once for each type it belongs to (a root whose arc turns
+/// by exactly `pi` is both short and long). Returns nothing for a root with a negative straight.
+fn build(problem: &Problem, frame: &Frame, root: &Root) -> Vec<(CscType, CscPath)> {
+    let rv = problem.vehicle().vertical_radius();
+    let l = root.p[4];
+    if l < -frame.tolerance() {
+        return Vec::new();
+    }
+    let straight_length = l.max(0.0) * rv;
+    let (a1, b1) = canonical(root.p[0], root.p[1]);
+    let (a2, b2) = canonical(root.p[2], root.p[3]);
+    let (n1, u1) = frame.b1.normals(b1);
+    let (n2, u2) = frame.b2.normals(b2);
+    let v1 = frame.b1.v;
+    let vehicle = problem.vehicle();
+    let (s1, s2) = (sin_inclination(&u1), sin_inclination(&u2));
+    let (r1, r2) = (vehicle.radius_from_sin(s1), vehicle.radius_from_sin(s2));
+    let x0 = problem.start().position;
+    let xf = problem.goal().position;
+
+    let (sa1, ca1) = a1.sin_cos();
+    let x = Unit::new_normalize(v1 * ca1 + n1 * sa1);
+    // P1 = X0 + r1 [sin a1 v1 + (1 - cos a1) n1]; centre X0 + r1 n1.
+    let p1 = x0 + (v1 * sa1 + n1 * (1.0 - ca1)) * r1;
+    let p2 = p1 + x.into_inner() * straight_length;
+    let initial = Arc {
+        center: x0 + n1 * r1,
+        radius: r1,
+        axis: Unit::new_normalize(u1),
+        angle: a1,
+        inclination: s1.asin(),
+        start: x0,
+        end: p1,
+        length: r1 * a1,
+    };
+    // Final arc centre Xf + r2 n2; its end is where the geometry lands, checked against Xf later.
+    let center2 = xf + n2 * r2;
+    let mut final_arc = Arc {
+        center: center2,
+        radius: r2,
+        axis: Unit::new_normalize(u2),
+        angle: a2,
+        inclination: s2.asin(),
+        start: p2,
+        end: xf,
+        length: r2 * a2,
+    };
+    final_arc.end = final_arc.pose_at(final_arc.length).0;
+    let length = initial.length + straight_length + final_arc.length;
+    let path = |kind| CscPath {
+        kind,
+        initial,
+        straight: Straight { start: p1, end: p2, direction: x, length: straight_length },
+        final_arc,
+        length,
+        verification: Verification::default(),
+        residual: root.residual * rv,
+    };
+    let mut out = Vec::with_capacity(1);
+    for k1 in kinds_of(a1) {
+        for k2 in kinds_of(a2) {
+            out.push((CscType::from_kinds(k1, k2), path(CscType::from_kinds(k1, k2))));
+        }
+    }
+    out
+}
+
+/// Normalises an arc angle into `[0, 2 pi]`; a zero arc or a full loop gets the least inclined
+/// plane (`b = 0`), which has the smallest radius and leaves the path unchanged.
+fn canonical(a: f64, b: f64) -> (f64, f64) {
+    let a = a.rem_euclid(TAU);
+    if a < DEGENERATE_ANGLE {
+        (0.0, 0.0)
+    } else if a > TAU - DEGENERATE_ANGLE {
+        (TAU, 0.0)
+    } else {
+        (a, b)
+    }
+}
+
+fn kinds_of(a: f64) -> impl Iterator<Item = ArcKind> {
+    let short = a <= PI + DEGENERATE_ANGLE;
+    let long = a >= PI - DEGENERATE_ANGLE;
+    [(short, ArcKind::Short), (long, ArcKind::Long)].into_iter().filter(|(k, _)| *k).map(|(_, k)| k)
+}

@@ -1,0 +1,33 @@
+//! The solver against the oracle fixture, case by case.
+
+use csc3d::solver::{CscType, plan};
+
+use crate::common::reference_cases;
+
+/// Oracle lengths are given to about 1e-6 m; the contract asks for 1e-4 m.
+const LENGTH_TOL: f64 = 1e-4;
+
+#[test]
+fn every_reference_case_matches_the_oracle_type_by_type() {
+    let mut failures = Vec::new();
+    let mut shorter = Vec::new();
+    for case in reference_cases() {
+        let plan = plan(&case.problem);
+        for kind in CscType::ALL {
+            let i = kind as usize;
+            let got = plan.candidates[i].path().map(|p| p.length);
+            match (case.lengths[i], got) {
+                (Some(want), Some(got)) if (got - want).abs() <= LENGTH_TOL => {}
+                (Some(want), Some(got)) if got < want => {
+                    shorter.push(format!("{} {kind}: {got} < oracle {want}", case.name))
+                }
+                (None, None) => {}
+                (want, got) => failures.push(format!("{} {kind}: expected {want:?}, got {got:?}", case.name)),
+            }
+        }
+    }
+    for s in &shorter {
+        eprintln!("shorter verified root than the oracle: {s}");
+    }
+    assert!(failures.is_empty(), "{} mismatches:\n{}", failures.len(), failures.join("\n"));
+}
