@@ -1,1 +1,79 @@
 //! Evaluating and sampling a built path by arc length.
+//!
+//! A path is parametrised by the distance flown, `s`, from `0` (the start pose) to its length (the
+//! goal pose). Evaluation rotates about each arc's own axis, so the samples are an independent check
+//! of the geometry too: consecutive samples are `step` apart along the path and the direction is
+//! continuous at the tangent points.
+
+use nalgebra::Vector3;
+
+use crate::model::Problem;
+use crate::solver::CscPath;
+
+/// Two sample positions closer than this fraction of the path length are the same sample: it keeps
+/// a step that divides the length exactly from producing a near-duplicate last sample.
+pub const SAMPLE_MERGE_REL: f64 = 1e-9;
+
+/// A point on a path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPose {
+    /// Distance flown from the start, metres.
+    pub s: f64,
+    /// Position, metres.
+    pub position: Vector3<f64>,
+    /// Unit flight direction.
+    pub direction: Vector3<f64>,
+}
+
+/// The pose after flying `s` metres along `path`; `s` is clamped to `[0, path.length]`.
+///
+/// A zero-length arc or straight is skipped, so a degenerate path still evaluates everywhere.
+pub fn pose_at(path: &CscPath, s: f64) -> PathPose {
+    let s = s.clamp(0.0, path.length);
+    let l1 = path.initial.length;
+    let l2 = l1 + path.straight.length;
+    let (position, direction) = if s <= l1 && l1 > 0.0 {
+        path.initial.pose_at(s)
+    } else if s <= l2 || path.final_arc.length == 0.0 {
+        let x = path.straight.direction.into_inner();
+        (path.straight.start + x * (s - l1).clamp(0.0, path.straight.length), x)
+    } else {
+        path.final_arc.pose_at((s - l2).min(path.final_arc.length))
+    };
+    PathPose { s, position, direction }
+}
+
+/// How many samples [`sample`] returns for a path of `length` metres at `step` metres.
+///
+/// `step` must be positive; the count is `floor(length / step) + 1`, plus one for the goal when the
+/// step does not divide the length.
+pub fn sample_count(length: f64, step: f64) -> usize {
+    let whole = (length / step).floor();
+    let remainder = length - whole * step;
+    let count = whole + if remainder <= SAMPLE_MERGE_REL * length { 1.0 } else { 2.0 };
+    if count.is_finite() && count < usize::MAX as f64 { count as usize } else { usize::MAX }
+}
+
+/// Samples every `step` metres of path length: the first sample is the start pose at `s = 0`, then
+/// `s = step, 2 step, ...`, and the last is exactly the goal pose at `s = length`.
+///
+/// The first and last samples take their position and direction from `problem` itself, so they are
+/// the requested poses to the bit; the others are evaluated on the arcs and the straight.
+pub fn sample(path: &CscPath, problem: &Problem, step: f64) -> Vec<PathPose> {
+    let count = sample_count(path.length, step);
+    let mut out = Vec::with_capacity(count);
+    out.push(PathPose {
+        s: 0.0,
+        position: problem.start().position,
+        direction: problem.start().direction.into_inner(),
+    });
+    for k in 1..count.saturating_sub(1) {
+        out.push(pose_at(path, k as f64 * step));
+    }
+    out.push(PathPose {
+        s: path.length,
+        position: problem.goal().position,
+        direction: problem.goal().direction.into_inner(),
+    });
+    out
+}

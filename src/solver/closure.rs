@@ -90,7 +90,14 @@ impl ScaledVehicle {
 /// `sin(psi)` of a plane with unit normal `u`.
 #[inline]
 pub(crate) fn sin_inclination(u: &Vector3<f64>) -> f64 {
-    u.x.hypot(u.y).min(1.0)
+    (u.x * u.x + u.y * u.y).sqrt().min(1.0)
+}
+
+/// `psi` in `[0, pi/2]` of a plane with unit normal `u`; `atan2` stays accurate near a vertical
+/// plane, where `asin` of a sine close to one is not.
+#[inline]
+pub(crate) fn inclination(u: &Vector3<f64>) -> f64 {
+    u.x.hypot(u.y).atan2(u.z.abs())
 }
 
 /// The scaled problem: `X0` at the origin, lengths in units of `r_v`.
@@ -147,7 +154,8 @@ fn arc_state(basis: &ArcBasis, vehicle: &ScaledVehicle, a: f64, b: f64) -> ArcSt
 }
 
 /// Residual of the closure equations at `p`.
-pub(crate) fn residual(frame: &Frame, p: &Params) -> Vector6<f64> {
+#[cfg(test)]
+fn residual(frame: &Frame, p: &Params) -> Vector6<f64> {
     evaluate(frame, p, false).0
 }
 
@@ -207,9 +215,24 @@ pub(crate) struct Root {
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
 /// dividing by zero.
-pub(crate) fn polish(frame: &Frame, mut p: Params) -> Option<Root> {
+pub(crate) fn polish(frame: &Frame, p: Params) -> Option<Root> {
+    polish_masked(frame, p, [true; 5])
+}
+
+/// [`polish`] with the unknowns where `free` is false held at their seed values (used to keep both
+/// arcs in one chosen plane).
+pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Option<Root> {
     let tol = frame.tolerance();
-    let (mut res, mut jac) = evaluate(frame, &p, true);
+    let evaluate = |p: &Params| {
+        let (res, mut jac) = evaluate(frame, p, true);
+        for (j, keep) in free.iter().enumerate() {
+            if !keep {
+                jac.column_mut(j).fill(0.0);
+            }
+        }
+        (res, jac)
+    };
+    let (mut res, mut jac) = evaluate(&p);
     let mut cost = res.norm_squared();
     let mut lambda = 1e-6;
     for iteration in 0..MAX_ITERATIONS {
@@ -232,7 +255,7 @@ pub(crate) fn polish(frame: &Frame, mut p: Params) -> Option<Root> {
             };
             let step = chol.solve(&(-gradient));
             let trial = p + step;
-            let (trial_res, trial_jac) = evaluate(frame, &trial, true);
+            let (trial_res, trial_jac) = evaluate(&trial);
             let trial_cost = trial_res.norm_squared();
             if trial_cost.is_finite() && trial_cost < cost {
                 p = trial;

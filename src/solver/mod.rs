@@ -33,7 +33,8 @@ use std::fmt;
 use nalgebra::{Unit, Vector3};
 
 use crate::model::Problem;
-use closure::{Frame, Root, polish, sin_inclination};
+use closure::{Frame, Root, inclination, polish, polish_masked, sin_inclination};
+pub use seed::SeedOptions;
 pub use verify::{Verification, VerifyError};
 
 /// Arc angles this close to `0` or `2 pi` are a zero-length arc or a full loop, whose plane is free.
@@ -187,6 +188,8 @@ pub struct CscPath {
     pub verification: Verification,
     /// Largest closure residual at the root, metres.
     pub residual: f64,
+    /// Damped-Newton iterations the root took from its seed.
+    pub iterations: usize,
 }
 
 /// Why a type has no path.
@@ -210,6 +213,8 @@ impl fmt::Display for NoSolution {
 }
 
 /// One of the four candidates.
+// A plan holds exactly four candidates inline; boxing the path would cost an allocation per type.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Candidate {
     /// The shortest verified path of this type.
@@ -252,22 +257,38 @@ impl Plan {
     }
 }
 
-/// Plans the four CSC candidates for `problem`.
+/// Plans the four CSC candidates for `problem` with the default [`SeedOptions`].
 ///
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
+    plan_with(problem, &SeedOptions::default())
+}
+
+/// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
+/// every configuration we have tested; it exists to test exactly that).
+pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
     let mut seeds: [Vec<seed::Seed>; 4] = Default::default();
-    seed::seeds(&frame, &frame, seed::Chart::Forward, &mut seeds);
-    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, &mut seeds);
+    seed::seeds(&frame, &frame, seed::Chart::Forward, options, &mut seeds);
+    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &mut seeds);
+    let collinear = is_collinear(problem);
 
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let mut failure: [Option<VerifyError>; 4] = Default::default();
     for seed in seeds.iter().flatten() {
-        let Some(root) = polish(&frame, seed.p) else { continue };
-        for (kind, path) in build(problem, &frame, &root) {
+        let planar = collinear.then(|| {
+            // Every plane through the common line carries a 2D solution (a continuum of roots);
+            // the least inclined plane (b = 0 or pi) has the smallest radii, so the shortest paths.
+            let mut p = seed.p;
+            for b in [1, 3] {
+                p[b] = if p[b].cos() >= 0.0 { 0.0 } else { PI };
+            }
+            polish_masked(&frame, p, [true, false, true, false, true])
+        });
+        let roots = [polish(&frame, seed.p), planar.flatten()];
+        for (kind, path) in roots.iter().flatten().flat_map(|root| build(problem, &frame, root)) {
             let slot = kind.index();
             match verify::verify(problem, &path) {
                 Ok(verification) => {
@@ -295,23 +316,47 @@ pub fn plan(problem: &Problem) -> Plan {
     Plan { candidates, optimal }
 }
 
-/// Builds the explicit geometry of a root, once for each type it belongs to (a root whose arc turns
-/// by exactly `pi` is both short and long). Returns nothing for a root with a negative straight.
+/// Directions closer than this (norm of the cross product) to the start-goal line count as on it.
+pub const COLLINEAR_TOL: f64 = 1e-9;
+
+/// Whether both directions lie along the start-goal line, so that the problem is symmetric under
+/// rotation about that line.
+fn is_collinear(problem: &Problem) -> bool {
+    let line = (problem.goal().position - problem.start().position).normalize();
+    [problem.start().direction, problem.goal().direction]
+        .iter()
+        .all(|v| v.cross(&line).norm() < COLLINEAR_TOL)
+}
+
+/// Builds the explicit geometry of a root, once for each type it belongs to: a root whose arc turns
+/// by exactly `pi` is both short and long, and one whose arc turns by `0 (mod 2 pi)` is both a
+/// zero-length short arc and a full-loop long arc. Returns nothing for a negative straight.
 fn build(problem: &Problem, frame: &Frame, root: &Root) -> Vec<(CscType, CscPath)> {
-    let rv = problem.vehicle().vertical_radius();
     let l = root.p[4];
     if l < -frame.tolerance() {
         return Vec::new();
     }
-    let straight_length = l.max(0.0) * rv;
-    let (a1, b1) = canonical(root.p[0], root.p[1]);
-    let (a2, b2) = canonical(root.p[2], root.p[3]);
+    let mut out = Vec::with_capacity(1);
+    for (k1, a1, b1) in arc_variants(root.p[0], root.p[1]).into_iter().flatten() {
+        for (k2, a2, b2) in arc_variants(root.p[2], root.p[3]).into_iter().flatten() {
+            let kind = CscType::from_kinds(k1, k2);
+            out.push((kind, build_path(problem, frame, kind, [a1, b1, a2, b2, l.max(0.0)], root)));
+        }
+    }
+    out
+}
+
+/// The explicit geometry for arc angles and plane angles `[a1, b1, a2, b2, L]` (scaled `L`).
+fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 5], root: &Root) -> CscPath {
+    let [a1, b1, a2, b2, l] = p;
+    let rv = problem.vehicle().vertical_radius();
+    let straight_length = l * rv;
     let (n1, u1) = frame.b1.normals(b1);
     let (n2, u2) = frame.b2.normals(b2);
     let v1 = frame.b1.v;
     let vehicle = problem.vehicle();
-    let (s1, s2) = (sin_inclination(&u1), sin_inclination(&u2));
-    let (r1, r2) = (vehicle.radius_from_sin(s1), vehicle.radius_from_sin(s2));
+    let r1 = vehicle.radius_from_sin(sin_inclination(&u1));
+    let r2 = vehicle.radius_from_sin(sin_inclination(&u2));
     let x0 = problem.start().position;
     let xf = problem.goal().position;
 
@@ -325,58 +370,49 @@ fn build(problem: &Problem, frame: &Frame, root: &Root) -> Vec<(CscType, CscPath
         radius: r1,
         axis: Unit::new_normalize(u1),
         angle: a1,
-        inclination: s1.asin(),
+        inclination: inclination(&u1),
         start: x0,
         end: p1,
         length: r1 * a1,
     };
-    // Final arc centre Xf + r2 n2; its end is where the geometry lands, checked against Xf later.
-    let center2 = xf + n2 * r2;
-    let mut final_arc = Arc {
-        center: center2,
+    // Final arc centre Xf + r2 n2. It is declared to end at the goal; whether rotating its start
+    // really lands there is what verification checks.
+    let final_arc = Arc {
+        center: xf + n2 * r2,
         radius: r2,
         axis: Unit::new_normalize(u2),
         angle: a2,
-        inclination: s2.asin(),
+        inclination: inclination(&u2),
         start: p2,
         end: xf,
         length: r2 * a2,
     };
-    final_arc.end = final_arc.pose_at(final_arc.length).0;
-    let length = initial.length + straight_length + final_arc.length;
-    let path = |kind| CscPath {
+    CscPath {
         kind,
         initial,
         straight: Straight { start: p1, end: p2, direction: x, length: straight_length },
         final_arc,
-        length,
+        length: initial.length + straight_length + final_arc.length,
         verification: Verification::default(),
         residual: root.residual * rv,
-    };
-    let mut out = Vec::with_capacity(1);
-    for k1 in kinds_of(a1) {
-        for k2 in kinds_of(a2) {
-            out.push((CscType::from_kinds(k1, k2), path(CscType::from_kinds(k1, k2))));
-        }
+        iterations: root.iterations,
     }
-    out
 }
 
-/// Normalises an arc angle into `[0, 2 pi]`; a zero arc or a full loop gets the least inclined
-/// plane (`b = 0`), which has the smallest radius and leaves the path unchanged.
-fn canonical(a: f64, b: f64) -> (f64, f64) {
+/// The arcs a converged `(a, b)` stands for, as `(kind, angle in [0, 2 pi], plane angle)`.
+///
+/// The closure equations are `2 pi`-periodic in `a`, so `a = 0 (mod 2 pi)` is at once a zero-length
+/// short arc and a full-loop long arc; both get the least inclined plane (`b = 0`, the smallest
+/// radius), which leaves the path's closure unchanged. `a = pi` is both kinds too.
+fn arc_variants(a: f64, b: f64) -> [Option<(ArcKind, f64, f64)>; 2] {
     let a = a.rem_euclid(TAU);
-    if a < DEGENERATE_ANGLE {
-        (0.0, 0.0)
-    } else if a > TAU - DEGENERATE_ANGLE {
-        (TAU, 0.0)
+    if !(DEGENERATE_ANGLE..=TAU - DEGENERATE_ANGLE).contains(&a) {
+        [Some((ArcKind::Short, 0.0, 0.0)), Some((ArcKind::Long, TAU, 0.0))]
+    } else if (a - PI).abs() <= DEGENERATE_ANGLE {
+        [Some((ArcKind::Short, a, b)), Some((ArcKind::Long, a, b))]
+    } else if a < PI {
+        [Some((ArcKind::Short, a, b)), None]
     } else {
-        (a, b)
+        [Some((ArcKind::Long, a, b)), None]
     }
-}
-
-fn kinds_of(a: f64) -> impl Iterator<Item = ArcKind> {
-    let short = a <= PI + DEGENERATE_ANGLE;
-    let long = a >= PI - DEGENERATE_ANGLE;
-    [(short, ArcKind::Short), (long, ArcKind::Long)].into_iter().filter(|(k, _)| *k).map(|(_, k)| k)
 }

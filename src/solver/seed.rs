@@ -8,9 +8,11 @@
 //! covered the same way by searching a polar cap of the reversed problem (goal to start), whose
 //! initial arc is the forward final arc.
 //!
-//! For each sample and each type the merit is `1 - cos(angle(x, W))` with
+//! For each sample and each type the merit is `sin^2(angle(x, W))` with
 //! `W = D - s1 d1(x) - s2 d2(x)` (the closure equation solved for the straight segment); a root has
 //! merit zero and `L = W . x > 0`. Local minima of the merit become seeds for [`super::closure`].
+//!
+//! Rows are uniform in the polar angle, plus rings converging on the U-turn pole.
 //!
 //! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
 //! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`.
@@ -21,22 +23,57 @@ use nalgebra::Vector3;
 
 use super::closure::{ArcBasis, Frame, Params, sin_inclination};
 
-/// Polar rows over `[0, pi]` (row 0 is the pole `x = v1`).
-pub const POLAR_ROWS: usize = 24;
-/// Azimuth columns over `[0, 2 pi)`.
-pub const AZIMUTH_COLUMNS: usize = 32;
-/// Rows of the reversed problem's polar cap around its U-turn.
-pub const CAP_ROWS: usize = 4;
-/// Local minima with a merit above this (angle between `x` and `W` of about 60 degrees) are not seeds.
-pub const MAX_SEED_MERIT: f64 = 0.5;
-/// At most this many seeds per type and chart, best merit first.
-pub const MAX_SEEDS_PER_TYPE: usize = 6;
+/// How densely the seeding search samples the tangent sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeedOptions {
+    /// Uniform polar rows over `[0, pi]` about `v1` (row 0 is the pole `x = v1`).
+    pub polar_rows: usize,
+    /// Azimuth columns over `[0, 2 pi)`.
+    pub azimuth_columns: usize,
+    /// Uniform rows of the reversed problem's polar cap around the final arc's U-turn.
+    pub cap_rows: usize,
+    /// Extra rows between the last uniform row and the U-turn pole, at `pi - h f` for
+    /// `f = 10^(-1/2), 10^(-1), ...` with `h` the uniform spacing. They resolve roots within a
+    /// fraction of a degree of a half turn, where the other arc's plane turns fastest with `x`.
+    pub pole_rings: usize,
+    /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds.
+    pub max_merit: f64,
+    /// At most this many seeds per type and chart, best merit first.
+    pub max_seeds_per_type: usize,
+}
+
+impl Default for SeedOptions {
+    /// 24 x 32 cells (7.5 by 11.25 degrees), a 30-degree cap and six rings down to 0.0024 degrees
+    /// from the U-turn: checked against a grid 16 times finer on adversarial configurations.
+    fn default() -> Self {
+        Self {
+            polar_rows: 24,
+            azimuth_columns: 32,
+            cap_rows: 4,
+            pole_rings: 6,
+            max_merit: 0.75,
+            max_seeds_per_type: 6,
+        }
+    }
+}
+
+impl SeedOptions {
+    /// Polar angles of the rows, increasing from `0` to `pi`, and the index of the first cap row.
+    fn rows(&self) -> (Vec<f64>, usize) {
+        let polar = self.polar_rows.max(2);
+        let h = PI / polar as f64;
+        let mut rows: Vec<f64> = (0..polar).map(|j| h * j as f64).collect();
+        rows.extend((1..=self.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
+        rows.push(PI);
+        let cap_start = rows.len() - 1 - self.pole_rings - self.cap_rows.min(polar - 1);
+        (rows, cap_start)
+    }
+}
 
 /// A seed for the closure iteration, in the forward problem's parameters.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Seed {
     pub p: Params,
-    pub merit: f64,
 }
 
 /// `(initial short, final short)` for the four types CSC1..CSC4.
@@ -48,6 +85,26 @@ pub(crate) const TYPE_SIGNS: [(bool, bool); 4] = [(true, true), (true, false), (
 ///
 /// At `x = v` the plane is free and the least inclined one (`basis.e1`) is used; at `x = -v` it is
 /// undefined and `basis.e1` is used too (the arc-angle charts cover that neighbourhood properly).
+#[inline]
+fn short_chord(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>) -> Vector3<f64> {
+    let v = &basis.v;
+    let c = v.dot(x).clamp(-1.0, 1.0);
+    let rej = x - v * c;
+    let s2 = rej.norm_squared();
+    if s2 < 1e-24 {
+        let r = frame.vehicle.radius(sin_inclination(&v.cross(&basis.e1)));
+        return basis.e1 * ((1.0 - c) * r);
+    }
+    let inv = 1.0 / s2.sqrt();
+    // The plane normal v x n = (v x x) / |rej|; only its horizontal part matters.
+    let ux = v.y * x.z - v.z * x.y;
+    let uy = v.z * x.x - v.x * x.z;
+    let sin_psi = ((ux * ux + uy * uy).sqrt() * inv).min(1.0);
+    let r = frame.vehicle.radius(sin_psi);
+    // r [sin t v + (1 - cos t) n] with sin t = |rej| and n = rej / |rej|.
+    (v * (s2 * inv) + rej * ((1.0 - c) * inv)) * r
+}
+
 #[inline]
 fn short_arc_from_tangent(
     basis: &ArcBasis,
@@ -89,126 +146,164 @@ pub(crate) enum Chart {
 
 /// Seeds of all four types from one chart of `frame`; `forward` is the problem the seeds are for
 /// (the same as `frame` for [`Chart::Forward`]).
-pub(crate) fn seeds(frame: &Frame, forward: &Frame, chart: Chart, out: &mut [Vec<Seed>; 4]) {
-    let rows = POLAR_ROWS + 1;
+pub(crate) fn seeds(
+    frame: &Frame,
+    forward: &Frame,
+    chart: Chart,
+    opts: &SeedOptions,
+    out: &mut [Vec<Seed>; 4],
+) {
+    let (thetas, cap_start) = opts.rows();
+    let cols = opts.azimuth_columns.max(3);
+    let rows = thetas.len();
     let first_row = match chart {
         Chart::Forward => 0,
-        Chart::ReversedCap => POLAR_ROWS - CAP_ROWS,
+        Chart::ReversedCap => cap_start,
     };
+    let beta_of = |k: usize| TAU * k as f64 / cols as f64;
     let dist = frame.d.norm();
     let dhat = frame.d / dist;
     // A root's x is within asin(4 r_v / |D|) of D; widen by one grid diagonal so the cells that
     // straddle the cone's edge are still sampled.
     let half_angle = (4.0 / dist).min(1.0).asin();
-    let spacing = (PI / POLAR_ROWS as f64).hypot(TAU / AZIMUTH_COLUMNS as f64);
+    let spacing = (PI / opts.polar_rows.max(2) as f64).hypot(TAU / cols as f64);
     let cos_limit = (half_angle + spacing).min(PI).cos();
 
-    let mut merit = [[[f64::INFINITY; AZIMUTH_COLUMNS]; POLAR_ROWS + 1]; 4];
-    let mut length = [[[0.0f64; AZIMUTH_COLUMNS]; POLAR_ROWS + 1]; 4];
-    let columns: [(Vector3<f64>, f64); AZIMUTH_COLUMNS] = std::array::from_fn(|k| {
-        let (n, u) = frame.b1.normals(TAU * k as f64 / AZIMUTH_COLUMNS as f64);
-        (n, frame.vehicle.radius(sin_inclination(&u)))
-    });
+    // Rows whose circle of directions cannot reach the cone are skipped whole: a row at polar
+    // angle t is at least |t - g| from D, with g the angle between v1 and D.
+    let reach = half_angle + spacing;
+    let gamma = frame.b1.v.dot(&dhat).clamp(-1.0, 1.0).acos();
+    let in_band = |t: f64| (t - gamma).abs() <= reach;
+    let Some(lo) = (first_row..rows).find(|&j| in_band(thetas[j])) else { return };
+    let hi = (lo..rows).take_while(|&j| in_band(thetas[j])).last().unwrap_or(lo);
+    let grid = Grid { lo, hi, cols };
+    let cells = 4 * (hi - lo + 1) * cols;
+    let mut merit = vec![f64::INFINITY; cells];
+    let mut straight = vec![0.0f64; cells];
+    let columns: Vec<(Vector3<f64>, f64)> = (0..cols)
+        .map(|k| {
+            let (n, u) = frame.b1.normals(beta_of(k));
+            (n, frame.vehicle.radius(sin_inclination(&u)))
+        })
+        .collect();
     let v1 = frame.b1.v;
-    for j in first_row..rows {
-        let (st, ct) = (PI * j as f64 / POLAR_ROWS as f64).sin_cos();
-        // The pole x = v1 is one point whatever the azimuth.
-        let width = if j == 0 { 1 } else { AZIMUTH_COLUMNS };
-        for (k, (n1, r1)) in columns.iter().enumerate().take(width) {
+    for (j, theta) in thetas.iter().enumerate().take(hi + 1).skip(lo) {
+        let (st, ct) = theta.sin_cos();
+        for (k, (n1, r1)) in columns.iter().enumerate().take(grid.width(j)) {
             let x = v1 * ct + n1 * st;
             if x.dot(&dhat) < cos_limit {
                 continue;
             }
+            // The initial arc in arc-angle form: exact even on the U-turn row t = pi.
             let d1 = (v1 * st + n1 * (1.0 - ct)) * *r1;
             // The short final arc's chord Xf - P2 = r2 tan(t2/2)(x + v2) has the initial arc's form.
-            let (d2, _, _) = short_arc_from_tangent(&frame.b2, frame, &x);
+            let d2 = short_chord(&frame.b2, frame, &x);
+            // W = D - s1 d1 - s2 d2 must be L x with L > 0. Expanded in dot products so the four
+            // types share them: W.x and |W|^2 for each sign pair.
+            let (dx, d1x, d2x) = (frame.d.dot(&x), d1.dot(&x), d2.dot(&x));
+            let (dd1, dd2, d12) = (frame.d.dot(&d1), frame.d.dot(&d2), d1.dot(&d2));
+            let base = frame.d.norm_squared() + d1.norm_squared() + d2.norm_squared();
             for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
-                let w = frame.d - if *short1 { d1 } else { -d1 } - if *short2 { d2 } else { -d2 };
-                let wn = w.norm();
-                merit[t][j][k] = 1.0 - w.dot(&x) / wn;
-                length[t][j][k] = w.dot(&x);
+                let (s1, s2) = (if *short1 { 1.0 } else { -1.0 }, if *short2 { 1.0 } else { -1.0 });
+                let along = dx - s1 * d1x - s2 * d2x;
+                let w2 = base - 2.0 * (s1 * dd1 + s2 * dd2) + 2.0 * s1 * s2 * d12;
+                let i = grid.index(t, j, k);
+                // sin^2 of the angle between x and W, for W in front of x.
+                merit[i] = if along > 0.0 { 1.0 - along * along / w2 } else { f64::INFINITY };
+                straight[i] = along;
             }
         }
     }
 
     for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
         let mut found: Vec<(f64, usize, usize)> = Vec::new();
-        for j in first_row..rows {
-            let width = if j == 0 { 1 } else { AZIMUTH_COLUMNS };
-            for k in 0..width {
-                let m = merit[t][j][k];
-                if !(m <= MAX_SEED_MERIT) || length[t][j][k] <= 0.0 {
-                    continue;
-                }
-                if is_local_minimum(&merit[t], j, k, first_row) {
+        for j in lo..=hi {
+            for k in 0..grid.width(j) {
+                let m = merit[grid.index(t, j, k)];
+                if m <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
                     found.push((m, j, k));
                 }
             }
         }
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for &(m, j, k) in found.iter().take(MAX_SEEDS_PER_TYPE) {
-            let theta = PI * j as f64 / POLAR_ROWS as f64;
-            let beta = TAU * k as f64 / AZIMUTH_COLUMNS as f64;
+        for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
+            let (theta, beta) = (thetas[j], beta_of(k));
             let (st, ct) = theta.sin_cos();
             let x = v1 * ct + columns[k].0 * st;
-            let l = length[t][j][k];
+            let l = straight[grid.index(t, j, k)];
             // In this chart the initial arc is known exactly; the final one follows from x.
             let (a1, b1) = if *short1 { (theta, beta) } else { (TAU - theta, beta + PI) };
-            let p = match chart {
+            let (target, p) = match chart {
                 Chart::Forward => {
                     let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
-                    Params::new(a1, b1, a2, b2, l)
+                    (t, Params::new(a1, b1, a2, b2, l))
                 }
                 Chart::ReversedCap => {
-                    // The reversed initial arc is the forward final arc, and x is reversed.
+                    // The reversed initial arc is the forward final arc (same angle and centre), the
+                    // reversed final arc the forward initial one, and x is reversed.
                     let (n_rev, _) = frame.b1.normals(b1);
-                    let fx = -x;
-                    let (a1f, b1f) = initial_arc_params(&forward.b1, forward, &fx, *short2);
-                    Params::new(a1f, b1f, a1, forward.b2.angle_of(&n_rev), l)
+                    let (a1f, b1f) = initial_arc_params(&forward.b1, forward, &(-x), *short2);
+                    (type_index(*short2, *short1), Params::new(a1f, b1f, a1, forward.b2.angle_of(&n_rev), l))
                 }
             };
-            // In the reversed chart the type's roles swap: the reversed initial arc is forward final.
-            let target = match chart {
-                Chart::Forward => t,
-                Chart::ReversedCap => type_index(*short2, *short1),
-            };
-            out[target].push(Seed { p, merit: m });
+            out[target].push(Seed { p });
         }
+    }
+}
+
+/// Layout of the merit grids: four types, polar rows `lo..=hi` (row 0, if present, a single
+/// cell), `cols` columns; cells outside are never sampled.
+struct Grid {
+    lo: usize,
+    hi: usize,
+    cols: usize,
+}
+
+impl Grid {
+    #[inline]
+    fn index(&self, t: usize, j: usize, k: usize) -> usize {
+        (t * (self.hi - self.lo + 1) + (j - self.lo)) * self.cols + k
+    }
+
+    /// The pole row `x = v1` is one point whatever the azimuth.
+    fn width(&self, j: usize) -> usize {
+        if j == 0 { 1 } else { self.cols }
+    }
+
+    /// Whether cell `(j, k)` of type `t` is no worse than every sampled neighbour (the azimuth wraps
+    /// around; the pole is adjacent to every cell of row 1). Ties go to the earlier cell, so a flat
+    /// plateau yields one seed rather than many.
+    fn is_local_minimum(&self, merit: &[f64], t: usize, j: usize, k: usize) -> bool {
+        let m = merit[self.index(t, j, k)];
+        // A neighbour beats (j, k) if it is smaller, or equal and earlier.
+        let beats = |jj: usize, kk: usize| {
+            let other = merit[self.index(t, jj, kk)];
+            other < m || (other == m && (jj, kk) < (j, k))
+        };
+        if j == 0 {
+            return self.hi < 1 || !(0..self.cols).any(|kk| beats(1, kk));
+        }
+        let left = if k == 0 { self.cols - 1 } else { k - 1 };
+        let right = if k + 1 == self.cols { 0 } else { k + 1 };
+        if beats(j, left) || beats(j, right) {
+            return false;
+        }
+        for jj in [j - 1, j + 1] {
+            if jj < self.lo || jj > self.hi {
+                continue;
+            }
+            if jj == 0 {
+                if beats(0, 0) {
+                    return false;
+                }
+            } else if beats(jj, left) || beats(jj, k) || beats(jj, right) {
+                return false;
+            }
+        }
+        true
     }
 }
 
 fn type_index(short1: bool, short2: bool) -> usize {
     TYPE_SIGNS.iter().position(|s| *s == (short1, short2)).expect("four types")
-}
-
-/// Whether cell `(j, k)` is no worse than every sampled neighbour (azimuth wraps around; the pole
-/// row 0 is a single point adjacent to every cell of row 1).
-fn is_local_minimum(
-    grid: &[[f64; AZIMUTH_COLUMNS]; POLAR_ROWS + 1],
-    j: usize,
-    k: usize,
-    first_row: usize,
-) -> bool {
-    let m = grid[j][k];
-    let value = |jj: usize, kk: usize| if jj == 0 { grid[0][0] } else { grid[jj][kk % AZIMUTH_COLUMNS] };
-    if j == 0 {
-        return (0..AZIMUTH_COLUMNS).all(|kk| grid[1][kk] >= m);
-    }
-    for dj in [-1i64, 0, 1] {
-        let jj = j as i64 + dj;
-        if jj < first_row as i64 || jj > POLAR_ROWS as i64 {
-            continue;
-        }
-        for dk in [AZIMUTH_COLUMNS - 1, 0, 1] {
-            if dj == 0 && dk == 0 {
-                continue;
-            }
-            let other = value(jj as usize, k + dk);
-            // Ties go to the earlier cell so a flat plateau yields one seed, not many.
-            if other < m || (other == m && (jj as usize, (k + dk) % AZIMUTH_COLUMNS) < (j, k)) {
-                return false;
-            }
-        }
-    }
-    true
 }

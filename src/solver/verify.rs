@@ -194,7 +194,7 @@ fn check_arc(
     let radius_error = (law - arc.radius).abs();
     c.found.radius_error = c.found.radius_error.max(radius_error);
     within(name, "radius is the radius law of its plane", radius_error, c.radius_tol)?;
-    within(name, "inclination matches the axis", (arc.inclination - s.asin()).abs(), 1e-12)?;
+    within(name, "inclination matches the axis", (arc.inclination.sin() - s).abs(), 1e-12)?;
     within(name, "length is radius * angle", (arc.length - arc.radius * arc.angle).abs(), c.pos_tol)?;
 
     // Short arcs turn by at most pi, long ones by at least pi, none by more than a full loop.
