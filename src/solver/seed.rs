@@ -43,13 +43,13 @@ pub struct SeedOptions {
 }
 
 impl Default for SeedOptions {
-    /// 24 x 32 cells (7.5 by 11.25 degrees), a 30-degree cap and six rings down to 0.0024 degrees
+    /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree cap and six rings down to 0.0018 degrees
     /// from the U-turn: checked against a grid 16 times finer on adversarial configurations.
     fn default() -> Self {
         Self {
-            polar_rows: 24,
-            azimuth_columns: 32,
-            cap_rows: 4,
+            polar_rows: 32,
+            azimuth_columns: 48,
+            cap_rows: 6,
             pole_rings: 6,
             max_merit: 0.75,
             max_seeds_per_type: 6,
@@ -78,6 +78,9 @@ pub(crate) struct Seed {
 
 /// `(initial short, final short)` for the four types CSC1..CSC4.
 pub(crate) const TYPE_SIGNS: [(bool, bool); 4] = [(true, true), (true, false), (false, true), (false, false)];
+
+/// The same as `(s1, s2)` of the closure equation: `+1` short, `-1` long.
+const TYPE_SIGN_VALUES: [(f64, f64); 4] = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)];
 
 /// The displacement of a *short* arc turning from `v` to `x`, its turn angle `t` and its in-plane
 /// normal (towards the centre), found from `x` alone. A long arc has displacement `-chord`, angle
@@ -117,6 +120,21 @@ fn short_arc_from_tangent(
     let n = if s > 1e-12 { rej / s } else { basis.e1 };
     let r = frame.vehicle.radius(sin_inclination(&basis.v.cross(&n)));
     ((basis.v * s + n * (1.0 - c)) * r, s.atan2(c), n)
+}
+
+/// The short chords of both arcs at grid point `x = cos t v1 + sin t n1`: the initial arc's in
+/// arc-angle form (exact even on the U-turn row `t = pi`), the final arc's from `x` (its chord
+/// `Xf - P2 = r2 tan(t2/2)(x + v2)` has the initial arc's form).
+#[inline]
+fn chords(
+    frame: &Frame,
+    x: &Vector3<f64>,
+    st: f64,
+    ct: f64,
+    n1: &Vector3<f64>,
+    r1: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    ((frame.b1.v * st + n1 * (1.0 - ct)) * r1, short_chord(&frame.b2, frame, x))
 }
 
 /// Parameters `(a, b)` of an initial-type arc (`short` or long) ending with tangent `x`.
@@ -163,74 +181,97 @@ pub(crate) fn seeds(
     let beta_of = |k: usize| TAU * k as f64 / cols as f64;
     let dist = frame.d.norm();
     let dhat = frame.d / dist;
-    // A root's x is within asin(4 r_v / |D|) of D; widen by one grid diagonal so the cells that
-    // straddle the cone's edge are still sampled.
+    // A root's x is within asin(4 r_v / |D|) of D; widen by half a grid diagonal so the cell
+    // nearest to a root at the cone's edge is still sampled.
     let half_angle = (4.0 / dist).min(1.0).asin();
     let spacing = (PI / opts.polar_rows.max(2) as f64).hypot(TAU / cols as f64);
-    let cos_limit = (half_angle + spacing).min(PI).cos();
+    let reach = (half_angle + 0.5 * spacing).min(PI);
+    let cos_limit = reach.cos();
 
     // Rows whose circle of directions cannot reach the cone are skipped whole: a row at polar
     // angle t is at least |t - g| from D, with g the angle between v1 and D.
-    let reach = half_angle + spacing;
-    let gamma = frame.b1.v.dot(&dhat).clamp(-1.0, 1.0).acos();
+    let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
+    let gamma = v1.dot(&dhat).clamp(-1.0, 1.0).acos();
     let in_band = |t: f64| (t - gamma).abs() <= reach;
     let Some(lo) = (first_row..rows).find(|&j| in_band(thetas[j])) else { return };
     let hi = (lo..rows).take_while(|&j| in_band(thetas[j])).last().unwrap_or(lo);
     let grid = Grid { lo, hi, cols };
-    let cells = 4 * (hi - lo + 1) * cols;
-    let mut merit = vec![f64::INFINITY; cells];
-    let mut straight = vec![0.0f64; cells];
+
     let columns: Vec<(Vector3<f64>, f64)> = (0..cols)
         .map(|k| {
             let (n, u) = frame.b1.normals(beta_of(k));
             (n, frame.vehicle.radius(sin_inclination(&u)))
         })
         .collect();
-    let v1 = frame.b1.v;
+    // Within a row, x . D = A + B cos(b - phi): the sampled columns are one arc of azimuths.
+    let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
+    let phi = de2.atan2(de1);
+    let spread = de1.hypot(de2);
+    // Cells in row-major order, the four types side by side; cells never sampled are infinite.
+    let mut merit = vec![[f32::INFINITY; 4]; (hi - lo + 1) * cols];
+    let mut sampled: Vec<(usize, usize)> = Vec::with_capacity(merit.len());
     for (j, theta) in thetas.iter().enumerate().take(hi + 1).skip(lo) {
         let (st, ct) = theta.sin_cos();
-        for (k, (n1, r1)) in columns.iter().enumerate().take(grid.width(j)) {
+        let range = if j == 0 {
+            0..1
+        } else {
+            let q = (cos_limit - ct * v1.dot(&dhat)) / (st * spread);
+            if q <= -1.0 || !q.is_finite() {
+                0..cols
+            } else if q > 1.0 {
+                0..0
+            } else {
+                // Columns within acos(q) of phi (one column of slack each side), unwrapped.
+                let width = q.acos() / (TAU / cols as f64) + 1.0;
+                let centre = phi.rem_euclid(TAU) / (TAU / cols as f64);
+                let first = (centre - width).floor() as i64;
+                let last = (centre + width).ceil() as i64;
+                if last - first + 1 >= cols as i64 {
+                    0..cols
+                } else {
+                    (first as usize + cols)..(last as usize + cols + 1)
+                }
+            }
+        };
+        for kk in range {
+            let k = kk % cols;
+            let (n1, r1) = &columns[k];
             let x = v1 * ct + n1 * st;
             if x.dot(&dhat) < cos_limit {
                 continue;
             }
-            // The initial arc in arc-angle form: exact even on the U-turn row t = pi.
-            let d1 = (v1 * st + n1 * (1.0 - ct)) * *r1;
-            // The short final arc's chord Xf - P2 = r2 tan(t2/2)(x + v2) has the initial arc's form.
-            let d2 = short_chord(&frame.b2, frame, &x);
-            // W = D - s1 d1 - s2 d2 must be L x with L > 0. Expanded in dot products so the four
-            // types share them: W.x and |W|^2 for each sign pair.
-            let (dx, d1x, d2x) = (frame.d.dot(&x), d1.dot(&x), d2.dot(&x));
-            let (dd1, dd2, d12) = (frame.d.dot(&d1), frame.d.dot(&d2), d1.dot(&d2));
-            let base = frame.d.norm_squared() + d1.norm_squared() + d2.norm_squared();
-            for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
-                let (s1, s2) = (if *short1 { 1.0 } else { -1.0 }, if *short2 { 1.0 } else { -1.0 });
-                let along = dx - s1 * d1x - s2 * d2x;
-                let w2 = base - 2.0 * (s1 * dd1 + s2 * dd2) + 2.0 * s1 * s2 * d12;
-                let i = grid.index(t, j, k);
+            let (d1, d2) = chords(frame, &x, st, ct, n1, *r1);
+            let cell = &mut merit[grid.index(j, k)];
+            for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
+                let w = frame.d - d1 * *s1 - d2 * *s2;
+                let along = w.dot(&x);
                 // sin^2 of the angle between x and W, for W in front of x.
-                merit[i] = if along > 0.0 { 1.0 - along * along / w2 } else { f64::INFINITY };
-                straight[i] = along;
+                cell[t] =
+                    if along > 0.0 { (1.0 - along * along / w.norm_squared()) as f32 } else { f32::INFINITY };
             }
+            sampled.push((j, k));
         }
     }
 
-    for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
-        let mut found: Vec<(f64, usize, usize)> = Vec::new();
-        for j in lo..=hi {
-            for k in 0..grid.width(j) {
-                let m = merit[grid.index(t, j, k)];
-                if m <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
-                    found.push((m, j, k));
-                }
+    let mut found: [Vec<(f32, usize, usize)>; 4] = Default::default();
+    for &(j, k) in &sampled {
+        let cell = &merit[grid.index(j, k)];
+        for (t, list) in found.iter_mut().enumerate() {
+            if f64::from(cell[t]) <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
+                list.push((cell[t], j, k));
             }
         }
+    }
+    for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
+        let found = &mut found[t];
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
             let (theta, beta) = (thetas[j], beta_of(k));
             let (st, ct) = theta.sin_cos();
             let x = v1 * ct + columns[k].0 * st;
-            let l = straight[grid.index(t, j, k)];
+            let (d1, d2) = chords(frame, &x, st, ct, &columns[k].0, columns[k].1);
+            let (s1, s2) = TYPE_SIGN_VALUES[t];
+            let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
             // In this chart the initial arc is known exactly; the final one follows from x.
             let (a1, b1) = if *short1 { (theta, beta) } else { (TAU - theta, beta + PI) };
             let (target, p) = match chart {
@@ -261,23 +302,18 @@ struct Grid {
 
 impl Grid {
     #[inline]
-    fn index(&self, t: usize, j: usize, k: usize) -> usize {
-        (t * (self.hi - self.lo + 1) + (j - self.lo)) * self.cols + k
-    }
-
-    /// The pole row `x = v1` is one point whatever the azimuth.
-    fn width(&self, j: usize) -> usize {
-        if j == 0 { 1 } else { self.cols }
+    fn index(&self, j: usize, k: usize) -> usize {
+        (j - self.lo) * self.cols + k
     }
 
     /// Whether cell `(j, k)` of type `t` is no worse than every sampled neighbour (the azimuth wraps
     /// around; the pole is adjacent to every cell of row 1). Ties go to the earlier cell, so a flat
     /// plateau yields one seed rather than many.
-    fn is_local_minimum(&self, merit: &[f64], t: usize, j: usize, k: usize) -> bool {
-        let m = merit[self.index(t, j, k)];
+    fn is_local_minimum(&self, merit: &[[f32; 4]], t: usize, j: usize, k: usize) -> bool {
+        let m = merit[self.index(j, k)][t];
         // A neighbour beats (j, k) if it is smaller, or equal and earlier.
         let beats = |jj: usize, kk: usize| {
-            let other = merit[self.index(t, jj, kk)];
+            let other = merit[self.index(jj, kk)][t];
             other < m || (other == m && (jj, kk) < (j, k))
         };
         if j == 0 {
