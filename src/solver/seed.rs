@@ -229,7 +229,9 @@ pub(crate) fn seeds(
                 if last - first + 1 >= cols as i64 {
                     0..cols
                 } else {
-                    (first as usize + cols)..(last as usize + cols + 1)
+                    // Shift into non-negative indices; `% cols` below wraps them.
+                    let start = first.rem_euclid(cols as i64) as usize;
+                    start..start + (last - first + 1) as usize
                 }
             }
         };
