@@ -2,10 +2,17 @@
 //! the inclination of the turn's plane, served over HTTP.
 //!
 //! # Layout
-//! - [`model`]: the vehicle and its radius law `r(psi)`, poses, the validated [`model::Problem`].
+//! - [`model`]: the vehicle and its radius law `r(psi)`, poses, the validated [`model::Problem`]. Pure.
 //! - [`solver`]: the four CSC candidates with verified geometry, and the optimal one. Pure.
 //! - [`path`]: evaluating and sampling a built path by arc length. Pure.
+//! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
+//! - [`openapi`]: the fixed parts of the OpenAPI document; the rest comes from the routes.
+//!
+//! Data flows one way: request -> DTO -> [`api::validate::PlanInput`] -> [`solver::plan`] ->
+//! [`solver::Plan`] -> response DTO.
 
+pub mod api;
 pub mod model;
+pub mod openapi;
 pub mod path;
 pub mod solver;

@@ -1,0 +1,332 @@
+//! Wire types of the HTTP API (../shared/docs/API.md), with their OpenAPI schemas.
+//!
+//! Request DTOs only describe JSON; they become domain types in [`super::validate`]. Response DTOs
+//! are built from the solver's domain result and carry nothing the solver did not compute.
+
+use serde::{Deserialize, Serialize};
+use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, Type};
+use utoipa::openapi::{RefOr, schema::SchemaType};
+use utoipa::{PartialSchema, ToSchema};
+
+/// A vector `[x, y, z]` of exactly three finite numbers (z up).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Vec3(pub [f64; 3]);
+
+impl PartialSchema for Vec3 {
+    fn schema() -> RefOr<Schema> {
+        ArrayBuilder::new()
+            .items(ObjectBuilder::new().schema_type(SchemaType::new(Type::Number)))
+            .min_items(Some(3))
+            .max_items(Some(3))
+            .description(Some("A vector [x, y, z] of exactly three finite numbers; z is up."))
+            .build()
+            .into()
+    }
+}
+
+impl ToSchema for Vec3 {}
+
+impl From<nalgebra::Vector3<f64>> for Vec3 {
+    fn from(v: nalgebra::Vector3<f64>) -> Self {
+        Self([v.x, v.y, v.z])
+    }
+}
+
+/// A position and a flight direction.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Pose)]
+pub struct PoseDto {
+    /// Position in metres.
+    pub position: Vec3,
+    /// Flight direction: any finite vector with Euclidean norm at least 1e-9; it is normalised.
+    pub direction: Vec3,
+}
+
+/// The vehicle, in one of two forms: performance (`airspeed`, `max_load_factor`, optional
+/// `gravity`) or turn radii (`horizontal_turn_radius`, `vertical_turn_radius`). Giving both forms,
+/// or neither, is an error.
+///
+/// Deserialised as one flat object so that the validator can say exactly which form is incomplete
+/// or mixed; the schema documents the two forms as `oneOf`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleDto {
+    pub airspeed: Option<f64>,
+    pub max_load_factor: Option<f64>,
+    pub gravity: Option<f64>,
+    pub horizontal_turn_radius: Option<f64>,
+    pub vertical_turn_radius: Option<f64>,
+}
+
+impl PartialSchema for VehicleDto {
+    fn schema() -> RefOr<Schema> {
+        let one_of = OneOfBuilder::new()
+            .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("VehiclePerformance")))
+            .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("VehicleRadii")))
+            .description(Some(
+                "The vehicle, either by performance (airspeed, max_load_factor, optional gravity) or by \
+                 its horizontal and vertical minimum turn radii. Both forms at once, or neither, is a 422.",
+            ))
+            .build();
+        RefOr::T(Schema::OneOf(one_of))
+    }
+}
+
+impl ToSchema for VehicleDto {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "Vehicle".into()
+    }
+
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        schemas.push(("VehiclePerformance".into(), VehiclePerformance::schema()));
+        schemas.push(("VehicleRadii".into(), VehicleRadii::schema()));
+    }
+}
+
+/// A vehicle given by its performance.
+#[allow(dead_code)] // documents a form of `VehicleDto`; never constructed
+#[derive(Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VehiclePerformance {
+    /// Constant airspeed `va`, m/s, > 0.
+    #[schema(exclusive_minimum = 0.0, example = 15.0)]
+    pub airspeed: f64,
+    /// Maximum load factor `eta` (lift over weight), dimensionless, > 1.
+    #[schema(exclusive_minimum = 1.0, example = 1.2002)]
+    pub max_load_factor: f64,
+    /// Gravity `g`, m/s^2, > 0; defaults to 9.80665.
+    #[schema(exclusive_minimum = 0.0, example = 9.81)]
+    pub gravity: Option<f64>,
+}
+
+/// A vehicle given by its minimum turn radii, `0 < horizontal < vertical`.
+#[allow(dead_code)] // documents a form of `VehicleDto`; never constructed
+#[derive(Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleRadii {
+    /// Minimum radius of a horizontal turn `r_h`, metres, > 0.
+    #[schema(exclusive_minimum = 0.0, example = 34.558)]
+    pub horizontal_turn_radius: f64,
+    /// Minimum radius of a vertical loop `r_v`, metres, > `horizontal_turn_radius`.
+    #[schema(exclusive_minimum = 0.0, example = 114.564)]
+    pub vertical_turn_radius: f64,
+}
+
+/// A planning request: start and goal poses, the vehicle, and optional path sampling.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
+    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+    "sample_step": 10.0
+}))]
+pub struct PlanRequest {
+    /// Start pose `X0`, `v1`.
+    pub start: PoseDto,
+    /// Goal pose `Xf`, `v2`; `|Xf - X0|` must exceed `4 r_v`.
+    pub goal: PoseDto,
+    /// The vehicle.
+    pub vehicle: VehicleDto,
+    /// If given (metres, > 0), every found candidate carries `samples` spaced this far apart along
+    /// the path. The total number of samples in a response is capped (see the service's
+    /// `--max-samples`, default 20000); above it the request is a 422.
+    #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, example = 10.0)]
+    pub sample_step: Option<f64>,
+}
+
+/// `short` (turns by `theta <= pi`) or `long` (turns by `2 pi - theta`).
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+#[schema(as = ArcKind)]
+pub enum ArcKindDto {
+    /// Turns by `theta` in `[0, pi]`.
+    Short,
+    /// Turns by `2 pi - theta` in `[pi, 2 pi]`.
+    Long,
+}
+
+/// The candidate type ids, in the fixed order of the response.
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+pub enum CandidateId {
+    /// Short initial arc, short final arc.
+    #[serde(rename = "CSC1")]
+    Csc1,
+    /// Short initial arc, long final arc.
+    #[serde(rename = "CSC2")]
+    Csc2,
+    /// Long initial arc, short final arc.
+    #[serde(rename = "CSC3")]
+    Csc3,
+    /// Long initial arc, long final arc.
+    #[serde(rename = "CSC4")]
+    Csc4,
+}
+
+/// A circular arc in one plane. Rotating `start` about `axis` through `center` by `angle` gives
+/// `end`; the flight direction at a point `p` is `axis x (p - center) / radius`.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Arc)]
+pub struct ArcDto {
+    /// Centre of the circle, metres.
+    pub center: Vec3,
+    /// Radius, metres: the minimum turn radius of this arc's plane, `r(inclination)`.
+    pub radius: f64,
+    /// Unit right-hand rotation axis (the plane's normal).
+    pub axis: Vec3,
+    /// Turn angle, radians, in `[0, 2 pi]` (a full loop is `2 pi`).
+    pub angle: f64,
+    /// Inclination `psi` of the arc's plane to the horizontal, radians, in `[0, pi/2]`.
+    pub inclination: f64,
+    /// First point, metres.
+    pub start: Vec3,
+    /// Last point, metres.
+    pub end: Vec3,
+    /// `radius * angle`, metres.
+    pub length: f64,
+}
+
+/// The straight segment between the arcs' tangent points.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Straight)]
+pub struct StraightDto {
+    /// Tangent point `P1`, metres.
+    pub start: Vec3,
+    /// Tangent point `P2`, metres.
+    pub end: Vec3,
+    /// Unit direction `x`.
+    pub direction: Vec3,
+    /// `|P2 - P1|`, metres (may be 0).
+    pub length: f64,
+}
+
+/// A point of a sampled path.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Sample)]
+pub struct SampleDto {
+    /// Distance flown from the start, metres.
+    pub s: f64,
+    /// Position, metres.
+    pub position: Vec3,
+    /// Unit flight direction.
+    pub direction: Vec3,
+}
+
+/// What the service's independent geometric check of a path measured (all far below its
+/// tolerances, or the path would not be reported).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Verification)]
+pub struct VerificationDto {
+    /// Largest position mismatch (closure, tangent points, arc ends), metres.
+    pub position_error: f64,
+    /// Largest mismatch of unit directions (start, tangent points, goal).
+    pub direction_error: f64,
+    /// Largest difference between an arc's radius and the radius law of its plane, metres.
+    pub radius_error: f64,
+}
+
+/// One of the four CSC candidates. A found candidate carries its geometry; one not found carries
+/// a `reason` and no geometry.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Candidate)]
+pub struct CandidateDto {
+    /// `CSC1` .. `CSC4`.
+    pub id: CandidateId,
+    /// Kind of the initial arc.
+    pub initial_arc: ArcKindDto,
+    /// Kind of the final arc.
+    pub final_arc: ArcKindDto,
+    /// Whether a path of this type exists.
+    pub found: bool,
+    /// Total length, metres: the three pieces added up.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// The initial arc, from the start pose to `P1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_turn: Option<ArcDto>,
+    /// The straight segment `P1 -> P2`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub straight: Option<StraightDto>,
+    /// The final arc, from `P2` to the goal pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_turn: Option<ArcDto>,
+    /// Only with `sample_step`: points every `sample_step` metres, first the start pose at `s = 0`,
+    /// last exactly the goal pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub samples: Option<Vec<SampleDto>>,
+    /// Addition to the v1 contract: what the independent geometric check measured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verification: Option<VerificationDto>,
+    /// Only when not found: why, for humans.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+/// Minimum turn radii of the vehicle.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = TurnRadius)]
+pub struct TurnRadiusDto {
+    /// `r_h = r(0)`, metres.
+    pub horizontal: f64,
+    /// `r_v = r(pi/2)`, metres.
+    pub vertical: f64,
+}
+
+/// The four CSC candidates and the optimal one.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct PlanResponse {
+    /// Id of the shortest found candidate, or null when none was found.
+    #[schema(required = true)]
+    pub optimal: Option<CandidateId>,
+    /// `|goal - start|`, metres.
+    pub distance: f64,
+    /// `4 r_v`, metres: the existence threshold the distance exceeds.
+    pub min_distance: f64,
+    /// The vehicle's minimum turn radii.
+    pub turn_radius: TurnRadiusDto,
+    /// Exactly four, in the order CSC1, CSC2, CSC3, CSC4.
+    #[schema(min_items = 4, max_items = 4)]
+    pub candidates: Vec<CandidateDto>,
+}
+
+/// Liveness.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct Health {
+    /// Always `ok`.
+    #[schema(example = "ok")]
+    pub status: String,
+}
+
+/// One offending field of a request.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct FieldError {
+    /// JSON Pointer (RFC 6901) into the request; empty for the whole body.
+    #[schema(example = "/goal/position")]
+    pub pointer: String,
+    /// What is wrong and what is allowed.
+    pub detail: String,
+}
+
+/// An RFC 9457 problem details body (`application/problem+json`).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ProblemDetails {
+    /// URI reference identifying the problem type, such as `/problems/infeasible-distance`.
+    #[serde(rename = "type")]
+    #[schema(example = "/problems/infeasible-distance")]
+    pub problem_type: String,
+    /// Short summary of the problem type.
+    #[schema(example = "Start and goal are too close")]
+    pub title: String,
+    /// HTTP status code.
+    #[schema(example = 422)]
+    pub status: u16,
+    /// What went wrong with this request.
+    #[schema(example = "distance 300.000 m must exceed 4*r_v = 458.240 m")]
+    pub detail: String,
+    /// The offending fields, for request validation problems.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub errors: Vec<FieldError>,
+}

@@ -1,0 +1,154 @@
+//! `ApiError`: every way a request can fail, and its RFC 9457 `application/problem+json` body.
+//!
+//! 4xx bodies say exactly what is wrong; 5xx bodies say nothing internal (the cause is logged).
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+
+use super::dto::{FieldError, ProblemDetails};
+
+/// Media type of every error body.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// A failed request.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ApiError {
+    /// The body is not valid JSON (400).
+    MalformedJson(String),
+    /// The body is larger than the configured limit in bytes (413).
+    PayloadTooLarge(usize),
+    /// The content type is not JSON (415).
+    UnsupportedMediaType(Option<String>),
+    /// Well-formed JSON that is not a valid request (422).
+    Invalid(Vec<FieldError>),
+    /// Start and goal fail the existence check `|Xf - X0| > 4 r_v` (422).
+    InfeasibleDistance {
+        /// `|Xf - X0|`, metres.
+        distance: f64,
+        /// `4 r_v`, metres.
+        min_distance: f64,
+    },
+    /// The request would produce more samples than the limit (422).
+    TooManySamples(FieldError),
+    /// No such path (404).
+    NotFound(String),
+    /// The path exists but not for this method (405).
+    MethodNotAllowed(String),
+    /// The request did not complete in time (503).
+    Timeout,
+    /// Anything else with this status, such as a framework rejection (the generic problem for it).
+    Status(StatusCode),
+    /// A bug (500); the cause has been logged, the body reveals nothing.
+    Internal,
+}
+
+impl ApiError {
+    /// A single-field validation error.
+    pub fn field(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::Invalid(vec![FieldError { pointer: pointer.into(), detail: detail.into() }])
+    }
+
+    /// HTTP status.
+    pub fn status(&self) -> StatusCode {
+        match self {
+            Self::MalformedJson(_) => StatusCode::BAD_REQUEST,
+            Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
+            Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            Self::Invalid(_) | Self::InfeasibleDistance { .. } | Self::TooManySamples(_) => {
+                StatusCode::UNPROCESSABLE_ENTITY
+            }
+            Self::NotFound(_) => StatusCode::NOT_FOUND,
+            Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
+            Self::Timeout => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Status(s) => *s,
+            Self::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    /// The problem details body.
+    pub fn problem(&self) -> ProblemDetails {
+        let (kind, title, detail, errors): (&str, &str, String, Vec<FieldError>) = match self {
+            Self::MalformedJson(d) => ("malformed-json", "The body is not valid JSON", d.clone(), vec![]),
+            Self::PayloadTooLarge(limit) => (
+                "payload-too-large",
+                "The body is too large",
+                format!("the request body exceeds the limit of {limit} bytes"),
+                vec![],
+            ),
+            Self::UnsupportedMediaType(got) => (
+                "unsupported-media-type",
+                "The body must be JSON",
+                match got {
+                    Some(t) => format!("content-type `{t}` is not supported; send `application/json`"),
+                    None => "no content-type given; send `content-type: application/json`".to_owned(),
+                },
+                vec![],
+            ),
+            Self::Invalid(errors) => (
+                "invalid-request",
+                "The request is invalid",
+                match errors.as_slice() {
+                    [one] => format!("{}: {}", pointer_label(&one.pointer), one.detail),
+                    many => format!("{} fields are invalid; see errors", many.len()),
+                },
+                errors.clone(),
+            ),
+            Self::InfeasibleDistance { distance, min_distance } => {
+                let detail = format!("distance {distance:.3} m must exceed 4*r_v = {min_distance:.3} m");
+                (
+                    "infeasible-distance",
+                    "Start and goal are too close",
+                    detail.clone(),
+                    vec![FieldError { pointer: "/goal/position".into(), detail }],
+                )
+            }
+            Self::TooManySamples(e) => {
+                ("too-many-samples", "Too many samples requested", e.detail.clone(), vec![e.clone()])
+            }
+            Self::NotFound(path) => {
+                ("not-found", "No such resource", format!("no resource at `{path}`"), vec![])
+            }
+            Self::MethodNotAllowed(method) => (
+                "method-not-allowed",
+                "Method not allowed",
+                format!("`{method}` is not allowed here; see the Allow header"),
+                vec![],
+            ),
+            Self::Timeout => (
+                "timeout",
+                "The request took too long",
+                "the request did not complete within the configured timeout".to_owned(),
+                vec![],
+            ),
+            Self::Status(status) => {
+                let title = status.canonical_reason().unwrap_or("Error");
+                ("http-error", title, format!("HTTP {}", status.as_u16()), vec![])
+            }
+            Self::Internal => (
+                "internal",
+                "Internal error",
+                "the service failed to handle this request; it has been logged".to_owned(),
+                vec![],
+            ),
+        };
+        ProblemDetails {
+            problem_type: format!("/problems/{kind}"),
+            title: title.to_owned(),
+            status: self.status().as_u16(),
+            detail,
+            errors,
+        }
+    }
+}
+
+fn pointer_label(pointer: &str) -> &str {
+    if pointer.is_empty() { "body" } else { pointer }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let body = serde_json::to_vec(&self.problem()).unwrap_or_else(|_| b"{}".to_vec());
+        (self.status(), [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body)
+            .into_response()
+    }
+}

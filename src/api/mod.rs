@@ -1,0 +1,264 @@
+//! The HTTP layer: routes, middleware, and the mapping of every failure to problem+json.
+//!
+//! Thin by design: a handler turns the JSON body into a validated [`validate::PlanInput`], calls the
+//! solver, and turns its [`crate::solver::Plan`] into a response DTO. Nothing here knows about root
+//! finding, and the solver knows nothing about HTTP.
+
+pub mod dto;
+pub mod error;
+pub mod extract;
+pub mod response;
+pub mod validate;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+
+use axum::extract::{DefaultBodyLimit, Request, State};
+use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::{Extension, Json, Router};
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::{DefaultOnResponse, TraceLayer};
+use tracing::Level;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use dto::{FieldError, Health, PlanRequest, PlanResponse, ProblemDetails};
+use error::{ApiError, PROBLEM_JSON};
+use extract::{BodyLimit, JsonBody};
+use validate::PlanInput;
+
+/// Default request body limit: 1 MiB.
+pub const DEFAULT_BODY_LIMIT: usize = 1 << 20;
+/// Default request timeout.
+pub const DEFAULT_REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
+/// Default cap on the number of samples in one response, over all candidates.
+pub const DEFAULT_MAX_SAMPLES: usize = 20_000;
+
+/// What the service is built with.
+#[derive(Debug, Clone)]
+pub struct AppConfig {
+    /// Largest accepted request body, bytes.
+    pub body_limit: usize,
+    /// Time a request may take, from its first byte to its response.
+    pub request_timeout: Duration,
+    /// Browser origins allowed by CORS; empty (the default) sends no CORS headers at all.
+    pub cors_origins: Vec<HeaderValue>,
+    /// Largest number of samples one response may carry, over all candidates.
+    pub max_samples: usize,
+}
+
+impl Default for AppConfig {
+    fn default() -> Self {
+        Self {
+            body_limit: DEFAULT_BODY_LIMIT,
+            request_timeout: DEFAULT_REQUEST_TIMEOUT,
+            cors_origins: Vec::new(),
+            max_samples: DEFAULT_MAX_SAMPLES,
+        }
+    }
+}
+
+/// Shared, read-only state of the handlers.
+#[derive(Debug)]
+struct AppState {
+    max_samples: usize,
+    openapi_json: String,
+}
+
+/// The OpenAPI document, built from the same routes the server serves.
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    routes_and_doc().1
+}
+
+/// The OpenAPI document as served at `/openapi.json` and checked in as `openapi/openapi.json`.
+pub fn openapi_json() -> String {
+    let mut text = openapi().to_pretty_json().expect("the OpenAPI document serialises");
+    text.push('\n');
+    text
+}
+
+fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
+    OpenApiRouter::with_openapi(crate::openapi::base())
+        .routes(routes!(plan))
+        .routes(routes!(healthz))
+        .split_for_parts()
+}
+
+/// The whole service: routes, docs, and middleware.
+pub fn app(config: &AppConfig) -> Router {
+    let (routes, _) = routes_and_doc();
+    let state = Arc::new(AppState { max_samples: config.max_samples, openapi_json: openapi_json() });
+    let routes = routes
+        .route("/openapi.json", axum::routing::get(openapi_document))
+        .with_state(state)
+        .merge(
+            utoipa_swagger_ui::SwaggerUi::new("/docs")
+                .config(utoipa_swagger_ui::Config::from("/openapi.json")),
+        )
+        .fallback(not_found);
+    with_middleware(routes, config)
+}
+
+/// Wraps `router` in the service's middleware: request id, tracing, catch-panic, timeout, body
+/// limit, CORS, and the net that turns any bare error response into problem+json. Public so that
+/// tests can put a deliberately failing route behind exactly the production stack.
+pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
+    let x_request_id = HeaderName::from_static("x-request-id");
+    let router = router
+        .layer(DefaultBodyLimit::max(config.body_limit))
+        .layer(Extension(BodyLimit(config.body_limit)))
+        .layer(TimeoutLayer::with_status_code(StatusCode::SERVICE_UNAVAILABLE, config.request_timeout))
+        .layer(CatchPanicLayer::custom(panic_response))
+        .layer(middleware::from_fn(problem_for_bare_errors));
+    let router = if config.cors_origins.is_empty() {
+        router
+    } else {
+        router.layer(
+            CorsLayer::new()
+                .allow_origin(AllowOrigin::list(config.cors_origins.clone()))
+                .allow_methods([Method::GET, Method::POST])
+                .allow_headers([header::CONTENT_TYPE, x_request_id.clone()])
+                .expose_headers([x_request_id.clone()])
+                .max_age(Duration::from_secs(600)),
+        )
+    };
+    router
+        .layer(PropagateRequestIdLayer::new(x_request_id.clone()))
+        .layer(
+            TraceLayer::new_for_http()
+                .make_span_with(|req: &Request| {
+                    let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
+                    tracing::info_span!("request", method = %req.method(), path = %req.uri().path(), request_id = %id)
+                })
+                .on_request(())
+                .on_response(DefaultOnResponse::new().level(Level::INFO).latency_unit(tower_http::LatencyUnit::Micros)),
+        )
+        .layer(SetRequestIdLayer::new(x_request_id, RequestIds::default()))
+}
+
+/// Plan the four CSC candidates and the optimal one.
+#[utoipa::path(
+    post,
+    path = "/v1/plan",
+    tag = "planning",
+    request_body(content = PlanRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The four candidates, CSC1..CSC4, and the optimal one", body = PlanResponse),
+        (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, or start and goal closer than 4 r_v (type /problems/infeasible-distance)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
+    )
+)]
+async fn plan(
+    State(state): State<Arc<AppState>>,
+    JsonBody(req): JsonBody<PlanRequest>,
+) -> Result<Json<PlanResponse>, ApiError> {
+    let input = PlanInput::try_from(req)?;
+    let plan = crate::solver::plan(&input.problem);
+    if let Some(step) = input.sample_step {
+        check_sample_count(&plan, step, state.max_samples)?;
+    }
+    Ok(Json(response::plan_response(&input, &plan)))
+}
+
+/// Refuses a `sample_step` that would put more than `limit` samples in the response.
+fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Result<(), ApiError> {
+    let lengths: Vec<f64> = plan.candidates.iter().filter_map(|c| c.path().map(|p| p.length)).collect();
+    let total: usize =
+        lengths.iter().map(|&l| crate::path::sample_count(l, step)).fold(0, usize::saturating_add);
+    if total <= limit {
+        return Ok(());
+    }
+    // sample_count(l, step) <= l / step + 2, so this step always fits.
+    let budget = limit.saturating_sub(2 * lengths.len()).max(1) as f64;
+    let smallest = lengths.iter().sum::<f64>() / budget;
+    Err(ApiError::TooManySamples(FieldError {
+        pointer: "/sample_step".into(),
+        detail: format!(
+            "sample_step {step} m would give {total} samples over the found candidates, more than the limit \
+             of {limit}; use sample_step >= {smallest:.6} m"
+        ),
+    }))
+}
+
+/// Liveness: the process is up and serving.
+#[utoipa::path(get, path = "/healthz", tag = "operations", responses((status = 200, description = "The service is up", body = Health)))]
+async fn healthz() -> Json<Health> {
+    Json(Health { status: "ok".into() })
+}
+
+/// The OpenAPI document, byte for byte the checked-in `openapi/openapi.json`.
+async fn openapi_document(State(state): State<Arc<AppState>>) -> Response {
+    ([(header::CONTENT_TYPE, "application/json")], state.openapi_json.clone()).into_response()
+}
+
+async fn not_found(uri: axum::http::Uri) -> ApiError {
+    ApiError::NotFound(uri.path().to_owned())
+}
+
+/// Any error response produced below without a problem body (axum's 405, the timeout's 503, a
+/// rejection from a layer) gets the problem for its status; its headers (such as `Allow`) stay.
+async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
+    let method = req.method().clone();
+    let response = next.run(req).await;
+    let status = response.status();
+    let is_problem =
+        response.headers().get(header::CONTENT_TYPE).is_some_and(|v| v.as_bytes() == PROBLEM_JSON.as_bytes());
+    if !(status.is_client_error() || status.is_server_error()) || is_problem {
+        return response;
+    }
+    let error = match status {
+        StatusCode::METHOD_NOT_ALLOWED => ApiError::MethodNotAllowed(method.to_string()),
+        StatusCode::SERVICE_UNAVAILABLE => ApiError::Timeout,
+        StatusCode::PAYLOAD_TOO_LARGE => ApiError::PayloadTooLarge(0),
+        other => ApiError::Status(other),
+    };
+    let (mut parts, _) = response.into_parts();
+    let fresh = error.into_response();
+    parts.headers.remove(header::CONTENT_LENGTH);
+    parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+    Response::from_parts(parts, fresh.into_body())
+}
+
+/// A panic in a handler: logged with its message, answered as a bare 500 problem.
+fn panic_response(panic: Box<dyn std::any::Any + Send + 'static>) -> Response {
+    let message = panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "non-string panic payload".into());
+    tracing::error!(panic = %message, "handler panicked");
+    ApiError::Internal.into_response()
+}
+
+/// Request ids: a per-process random-enough prefix and a counter, unique across restarts in
+/// practice without a UUID dependency.
+#[derive(Clone)]
+struct RequestIds {
+    prefix: u64,
+    next: Arc<AtomicU64>,
+}
+
+impl Default for RequestIds {
+    fn default() -> Self {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        Self { prefix: nanos ^ (u64::from(std::process::id()) << 32), next: Arc::new(AtomicU64::new(1)) }
+    }
+}
+
+impl MakeRequestId for RequestIds {
+    fn make_request_id<B>(&mut self, _: &axum::http::Request<B>) -> Option<RequestId> {
+        let n = self.next.fetch_add(1, Ordering::Relaxed);
+        HeaderValue::from_str(&format!("{:016x}-{n:08x}", self.prefix)).ok().map(RequestId::new)
+    }
+}

@@ -1,0 +1,30 @@
+//! The OpenAPI document's fixed parts. The paths and schemas come from the routes themselves
+//! ([`crate::api::openapi`]), so the document cannot drift from what the server serves.
+
+use utoipa::OpenApi;
+
+use crate::api::dto::{ProblemDetails, Vec3};
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "csc3d",
+        description = "Shortest flyable 3D CSC paths (arc, straight, arc) for a fixed-wing UAV whose minimum \
+turn radius depends on the inclination of the turn's plane: r(psi) = va^2 / (g (-sin psi + sqrt(eta^2 + sin^2 psi - 1))). \
+Every request returns the four CSC candidates (short/long initial arc x short/long final arc) with verified \
+geometry, and the optimal one. SI units throughout (metres, seconds, radians); z is up. Errors are RFC 9457 \
+problem details (application/problem+json).",
+        license(name = "MIT OR Apache-2.0")
+    ),
+    tags(
+        (name = "planning", description = "Path planning"),
+        (name = "operations", description = "Health and documentation")
+    ),
+    components(schemas(ProblemDetails, Vec3))
+)]
+struct ApiDoc;
+
+/// The document before the routes add their paths.
+pub fn base() -> utoipa::openapi::OpenApi {
+    ApiDoc::openapi()
+}
