@@ -52,38 +52,39 @@ fn is_json(content_type: &str) -> bool {
 }
 
 /// Parses `bytes` as a `T`, locating the first problem.
+///
+/// Whether a failure is the client's JSON (400) or its content (422) is decided by the whole body:
+/// `{} {}` fails as a `T` on its first value but is not JSON at all, while `[1, 2, 3, 4]` for a
+/// three-vector is valid JSON that serde_json reports as "trailing characters".
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let pointer = pointer(e.path());
-        let inner = e.into_inner();
-        classify(inner, pointer)
+        classify(bytes, e.into_inner(), pointer)
     })?;
     de.end().map_err(|e| ApiError::MalformedJson(format!("invalid JSON: {e}")))?;
     Ok(value)
 }
 
-fn classify(e: serde_json::Error, pointer: String) -> ApiError {
-    use serde_json::error::Category;
+fn classify(bytes: &[u8], e: serde_json::Error, pointer: String) -> ApiError {
     let message = e.to_string();
-    match e.classify() {
-        Category::Data => {
-            // serde names a missing field in the message, at its parent's path: point at the field.
-            let pointer = match message.strip_prefix("missing field `").and_then(|m| m.split('`').next()) {
-                Some(field) => format!("{pointer}/{}", escape(field)),
-                None => pointer,
-            };
-            ApiError::Invalid(vec![FieldError { pointer, detail: strip_position(&message) }])
-        }
-        // A number too large for a double (such as 1e999) is well-formed JSON but not finite.
-        Category::Syntax if message.starts_with("number out of range") => {
-            ApiError::Invalid(vec![FieldError {
-                pointer,
-                detail: "numbers must be finite (within the range of a 64-bit float)".into(),
-            }])
-        }
-        _ => ApiError::MalformedJson(format!("invalid JSON: {message}")),
+    let invalid = |detail: String| ApiError::Invalid(vec![FieldError { pointer: pointer.clone(), detail }]);
+    // A number too large for a double (such as 1e999) is well-formed JSON but not finite.
+    if message.starts_with("number out of range") {
+        return invalid("numbers must be finite (within the range of a 64-bit float)".into());
     }
+    if let Err(syntax) = serde_json::from_slice::<serde::de::IgnoredAny>(bytes) {
+        return ApiError::MalformedJson(format!("invalid JSON: {syntax}"));
+    }
+    if message.starts_with("trailing characters") {
+        return invalid("too many elements: expected an array of length 3".into());
+    }
+    // serde names a missing field in the message, at its parent's path: point at the field.
+    let pointer = match message.strip_prefix("missing field `").and_then(|m| m.split('`').next()) {
+        Some(field) => format!("{pointer}/{}", escape(field)),
+        None => pointer.clone(),
+    };
+    ApiError::Invalid(vec![FieldError { pointer, detail: strip_position(&message) }])
 }
 
 /// serde_json appends " at line L column C"; the pointer says where, better.

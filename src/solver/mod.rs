@@ -153,7 +153,7 @@ impl Arc {
         let (sp, cp) = (s / self.radius).sin_cos();
         // Rotation of w about the axis (w is normal to it): cos(phi) w + sin(phi) axis x w.
         let position = self.center + w * cp + t0 * (sp * self.radius);
-        let direction = t0 * cp - w * (sp / self.radius);
+        let direction = (t0 * cp - w * (sp / self.radius)).normalize();
         (position, direction)
     }
 }

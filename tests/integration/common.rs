@@ -42,3 +42,77 @@ pub fn reference_cases() -> Vec<ReferenceCase> {
         })
         .collect()
 }
+
+/// A response, read whole.
+pub struct Reply {
+    pub status: u16,
+    pub headers: axum::http::HeaderMap,
+    pub text: String,
+}
+
+impl Reply {
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.text).unwrap_or_else(|e| panic!("body is not JSON ({e}): {}", self.text))
+    }
+
+    pub fn content_type(&self) -> &str {
+        self.headers.get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("")
+    }
+
+    /// Asserts an RFC 9457 problem with this status and returns its body.
+    pub fn problem(&self, status: u16) -> Value {
+        assert_eq!(self.status, status, "status; body: {}", self.text);
+        assert_eq!(self.content_type(), "application/problem+json", "content type; body: {}", self.text);
+        let body = self.json();
+        assert_eq!(body["status"], status, "problem status field: {body}");
+        assert!(body["type"].as_str().is_some_and(|t| t.starts_with("/problems/")), "problem type: {body}");
+        assert!(body["title"].as_str().is_some_and(|t| !t.is_empty()), "problem title: {body}");
+        assert!(body["detail"].as_str().is_some_and(|t| !t.is_empty()), "problem detail: {body}");
+        body
+    }
+}
+
+/// Sends one request through the whole service, in process.
+pub async fn send(
+    app: axum::Router,
+    method: &str,
+    uri: &str,
+    content_type: Option<&str>,
+    body: impl Into<axum::body::Body>,
+) -> Reply {
+    use http_body_util::BodyExt;
+    use tower::ServiceExt;
+    let mut req = axum::http::Request::builder().method(method).uri(uri);
+    if let Some(ct) = content_type {
+        req = req.header("content-type", ct);
+    }
+    let response = app.oneshot(req.body(body.into()).unwrap()).await.unwrap();
+    let status = response.status().as_u16();
+    let headers = response.headers().clone();
+    let bytes = response.into_body().collect().await.unwrap().to_bytes();
+    Reply { status, headers, text: String::from_utf8_lossy(&bytes).into_owned() }
+}
+
+/// The service with its default configuration.
+pub fn app() -> axum::Router {
+    csc3d::api::app(&csc3d::api::AppConfig::default())
+}
+
+/// POSTs `body` as JSON to /v1/plan.
+pub async fn plan(body: &Value) -> Reply {
+    send(app(), "POST", "/v1/plan", Some("application/json"), body.to_string()).await
+}
+
+/// The paper's example (MODEL.md, Figure 4) as a request body.
+pub fn figure4() -> Value {
+    serde_json::json!({
+        "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
+        "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
+        "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
+    })
+}
+
+/// Three floats of a JSON vector.
+pub fn v3(v: &Value) -> Vector3<f64> {
+    vec3(v)
+}

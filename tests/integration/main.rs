@@ -1,5 +1,8 @@
-//! Integration tests, one binary (as zero2prod does): solver against the oracle and its invariants,
-//! and the HTTP service driven in-process and over a real socket.
+//! Integration tests, one binary (as zero2prod does): the solver against the oracle, its
+//! invariants and degenerate cases, and the HTTP service driven in-process and over a socket.
 
 mod common;
+mod http_errors;
+mod http_plan;
+mod http_socket;
 mod solver_reference;

@@ -1,0 +1,102 @@
+//! The service over a real TCP socket on 127.0.0.1:0: a smoke test, hundreds of simultaneous
+//! requests, hostile bytes that must not hurt the process, and graceful shutdown.
+
+use std::net::SocketAddr;
+
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+use crate::common::{app, figure4};
+
+/// Serves the app on an ephemeral port until the returned sender is dropped or fired.
+async fn serve()
+-> (SocketAddr, tokio::sync::oneshot::Sender<()>, tokio::task::JoinHandle<std::io::Result<()>>) {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(async move {
+        axum::serve(listener, app())
+            .with_graceful_shutdown(async move {
+                let _ = rx.await;
+            })
+            .await
+    });
+    (addr, tx, server)
+}
+
+/// One HTTP/1.1 exchange with `Connection: close`; returns the status code and the body.
+async fn exchange(addr: SocketAddr, raw: &[u8]) -> (u16, String) {
+    let mut stream = TcpStream::connect(addr).await.unwrap();
+    stream.write_all(raw).await.unwrap();
+    let mut response = Vec::new();
+    stream.read_to_end(&mut response).await.unwrap();
+    let text = String::from_utf8_lossy(&response).into_owned();
+    let status = text.get(9..12).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let body = text.split_once("\r\n\r\n").map_or("", |(_, b)| b).to_owned();
+    (status, body)
+}
+
+fn post(body: &str) -> Vec<u8> {
+    format!(
+        "POST /v1/plan HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+        body.len()
+    )
+    .into_bytes()
+}
+
+const HEALTHZ: &[u8] = b"GET /healthz HTTP/1.1\r\nHost: test\r\nConnection: close\r\n\r\n";
+
+#[tokio::test]
+async fn plans_over_a_real_socket() {
+    let (addr, stop, server) = serve().await;
+    let (status, body) = exchange(addr, &post(&figure4().to_string())).await;
+    assert_eq!(status, 200, "{body}");
+    assert!(body.contains("\"optimal\":\"CSC1\""), "{body}");
+    stop.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn hundreds_of_simultaneous_requests_all_succeed() {
+    let (addr, stop, server) = serve().await;
+    let body = figure4().to_string();
+    let tasks: Vec<_> = (0..300)
+        .map(|i| {
+            let raw = if i % 3 == 0 { HEALTHZ.to_vec() } else { post(&body) };
+            tokio::spawn(async move { exchange(addr, &raw).await })
+        })
+        .collect();
+    let mut ok = 0;
+    for t in tasks {
+        let (status, body) = t.await.unwrap();
+        assert_eq!(status, 200, "{body}");
+        ok += 1;
+    }
+    assert_eq!(ok, 300);
+    stop.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
+
+#[tokio::test]
+async fn hostile_bytes_leave_the_service_healthy() {
+    let (addr, stop, server) = serve().await;
+    let hostile: Vec<Vec<u8>> = vec![
+        b"\x00\x01\x02garbage\r\n\r\n".to_vec(),
+        b"POST /v1/plan HTTP/1.1\r\nHost: t\r\nContent-Length: 99999999999\r\nConnection: close\r\n\r\n{".to_vec(),
+        b"POST /v1/plan HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 5\r\nConnection: close\r\n\r\n\xff\xfe\xfd\xfc\xfb".to_vec(),
+        post(&"[".repeat(100_000)),
+        post(r#"{"start":{"position":[1e308,1e308,1e308],"direction":[1,0,0]},"goal":{"position":[-1e308,-1e308,-1e308],"direction":[1,0,0]},"vehicle":{"airspeed":15,"max_load_factor":1.2}}"#),
+        post(r#"{"start":{"position":[0,0,0],"direction":[1,0,0]},"goal":{"position":[1e6,0,0],"direction":[1,0,0]},"vehicle":{"horizontal_turn_radius":1e-300,"vertical_turn_radius":2e-300}}"#),
+        post(r#"{"start":{"position":[0,0,0],"direction":[1,0,0]},"goal":{"position":[1000,0,0],"direction":[-1,0,0]},"vehicle":{"airspeed":1e200,"max_load_factor":1.0000001}}"#),
+    ];
+    for raw in hostile {
+        let (status, body) = exchange(addr, &raw).await;
+        assert!(status == 0 || (400..500).contains(&status), "hostile input got {status}: {body}");
+    }
+    let (status, _) = exchange(addr, HEALTHZ).await;
+    assert_eq!(status, 200, "still healthy");
+    let (status, _) = exchange(addr, &post(&figure4().to_string())).await;
+    assert_eq!(status, 200, "still planning");
+    stop.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
