@@ -5,4 +5,7 @@ mod common;
 mod http_errors;
 mod http_plan;
 mod http_socket;
+mod solver_degenerate;
+mod solver_dubins;
+mod solver_properties;
 mod solver_reference;

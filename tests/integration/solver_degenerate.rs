@@ -1,0 +1,231 @@
+//! One regression test per degenerate case of MODEL.md section 4, named after the case, plus the
+//! near-U-turn families checked against a much denser seeding search.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use approx::assert_relative_eq;
+use csc3d::model::{Problem, Vehicle};
+use csc3d::solver::{Plan, SeedOptions, plan, plan_with};
+use nalgebra::Vector3;
+
+use crate::common::{Rng, paper_vehicle, problem};
+use crate::solver_properties::assert_sane;
+
+fn solve(x0: [f64; 3], v1: [f64; 3], xf: [f64; 3], v2: [f64; 3]) -> (Problem, Plan) {
+    let p = problem(x0.into(), v1.into(), xf.into(), v2.into(), paper_vehicle());
+    let plan = plan(&p);
+    assert_sane(&p, &plan, &format!("{x0:?} {v1:?} -> {xf:?} {v2:?}"));
+    (p, plan)
+}
+
+fn length(plan: &Plan, i: usize) -> Option<f64> {
+    plan.candidates[i].path().map(|p| p.length)
+}
+
+fn r_h() -> f64 {
+    paper_vehicle().horizontal_radius()
+}
+
+fn r_v() -> f64 {
+    paper_vehicle().vertical_radius()
+}
+
+#[test]
+fn straight_line_configuration_is_the_straight_segment_and_loops() {
+    let (_, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+    let csc1 = plan.candidates[0].path().unwrap();
+    assert_relative_eq!(csc1.length, 1000.0, epsilon = 1e-9);
+    assert_eq!((csc1.initial.angle, csc1.final_arc.angle), (0.0, 0.0));
+    // A long arc there is a full loop in the least inclined plane (horizontal: r_h).
+    assert_relative_eq!(length(&plan, 1).unwrap(), 1000.0 + TAU * r_h(), epsilon = 1e-9);
+    assert_relative_eq!(length(&plan, 2).unwrap(), 1000.0 + TAU * r_h(), epsilon = 1e-9);
+    assert_relative_eq!(length(&plan, 3).unwrap(), 1000.0 + 2.0 * TAU * r_h(), epsilon = 1e-9);
+    assert_eq!(plan.optimal_path().unwrap().kind, csc3d::solver::CscType::Csc1);
+}
+
+#[test]
+fn straight_line_configuration_at_an_angle_loops_in_the_least_inclined_plane() {
+    let d = Vector3::new(3.0, 4.0, 5.0).normalize();
+    let xf = d * 900.0;
+    let (_, plan) = solve([0.0; 3], d.into(), xf.into(), d.into());
+    assert_relative_eq!(length(&plan, 0).unwrap(), 900.0, epsilon = 1e-9);
+    // The least inclined plane through d is inclined by d's elevation.
+    let loop_radius = paper_vehicle().radius(d.z.asin());
+    assert_relative_eq!(length(&plan, 1).unwrap(), 900.0 + TAU * loop_radius, epsilon = 1e-8);
+    let loop_arc = plan.candidates[1].path().unwrap().final_arc;
+    assert_relative_eq!(loop_arc.inclination, d.z.asin(), epsilon = 1e-9);
+}
+
+#[test]
+fn vertical_straight_line_configuration_loops_with_r_v() {
+    let (_, plan) = solve([0.0; 3], [0.0, 0.0, 1.0], [0.0, 0.0, 1000.0], [0.0, 0.0, 1.0]);
+    assert_relative_eq!(length(&plan, 0).unwrap(), 1000.0, epsilon = 1e-9);
+    assert_relative_eq!(length(&plan, 1).unwrap(), 1000.0 + TAU * r_v(), epsilon = 1e-8);
+}
+
+#[test]
+fn vertical_start_direction_gives_verified_finite_answers() {
+    for v1 in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]] {
+        let (_, plan) = solve([0.0; 3], v1, [300.0, 400.0, 500.0], [0.8270, -0.3678, 0.4252]);
+        let path = plan.optimal_path().expect("a path");
+        // Every plane through a vertical direction is vertical: the initial radius is r_v.
+        assert_relative_eq!(path.initial.radius, r_v(), max_relative = 1e-12);
+        assert_relative_eq!(path.initial.inclination, FRAC_PI_2, epsilon = 1e-9);
+    }
+}
+
+#[test]
+fn vertical_goal_direction_gives_verified_finite_answers() {
+    for v2 in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]] {
+        let (_, plan) = solve([0.0; 3], [0.0, 1.0, 0.0], [300.0, 400.0, 500.0], v2);
+        let path = plan.optimal_path().expect("a path");
+        assert_relative_eq!(path.final_arc.radius, r_v(), max_relative = 1e-12);
+    }
+}
+
+#[test]
+fn exactly_reversed_headings_across_the_line_are_two_quarter_turns() {
+    // Heading +y to a goal 1000 m along +x, arriving heading -y: right quarter turn, straight,
+    // right quarter turn, all horizontal.
+    let (_, plan) = solve([0.0; 3], [0.0, 1.0, 0.0], [1000.0, 0.0, 0.0], [0.0, -1.0, 0.0]);
+    let best = plan.optimal_path().unwrap();
+    assert_relative_eq!(best.length, PI * r_h() + 1000.0 - 2.0 * r_h(), epsilon = 1e-8);
+    assert_relative_eq!(best.initial.angle, FRAC_PI_2, epsilon = 1e-9);
+    assert_relative_eq!(best.initial.inclination, 0.0, epsilon = 1e-9);
+}
+
+#[test]
+fn exactly_reversed_headings_along_the_line_give_finite_answers() {
+    // Facing each other on the line: a continuum of planes carries a solution; the horizontal one
+    // (least inclined) is the shortest, and it must be the same flown either way.
+    let (p, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [-1.0, 0.0, 0.0]);
+    let forward = plan.optimal_path().unwrap().length;
+    let backward = csc3d::solver::plan(&p.reversed()).optimal_path().unwrap().length;
+    assert_relative_eq!(forward, backward, max_relative = 1e-9);
+    assert!(plan.optimal_path().unwrap().initial.inclination < 1e-9);
+}
+
+#[test]
+fn goal_straight_behind_the_start_is_two_half_turns() {
+    // Same heading, goal 1000 m straight behind: half turn, straight back, half turn.
+    let (_, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [-1000.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+    let best = plan.optimal_path().unwrap();
+    assert_relative_eq!(best.length, 1000.0 + TAU * r_h(), epsilon = 1e-8);
+    assert_relative_eq!(best.initial.angle, PI, epsilon = 1e-9);
+    assert_relative_eq!(best.final_arc.angle, PI, epsilon = 1e-9);
+}
+
+#[test]
+fn u_turn_behind_start_has_no_short_short() {
+    // Goal behind the start, flying away from it: the first turn must exceed a half turn.
+    let (_, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [-1000.0, 0.0, 0.0], [-1.0, 0.0, 0.0]);
+    assert!(plan.candidates[0].path().is_none(), "CSC1 exists: {:?}", plan.candidates[0]);
+    let csc3 = plan.candidates[2].path().expect("CSC3");
+    assert!(csc3.initial.angle > PI, "{}", csc3.initial.angle);
+}
+
+#[test]
+fn goal_almost_straight_behind_the_start_is_found() {
+    // A hair off the line: the half turns tilt towards the offset; all found types verify and
+    // agree with a dense search.
+    let (p, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [-1000.0, 1.0, 0.5], [1.0, 0.0, 0.0]);
+    assert!(plan.optimal_path().is_some());
+    assert_agrees_with_dense_search(&p, &plan, "almost behind");
+}
+
+#[test]
+fn tangent_parallel_to_the_start_direction_has_a_zero_initial_arc() {
+    // Straight ahead 600 m, then a horizontal quarter turn left: the initial arc has angle 0.
+    let r = r_h();
+    let (_, plan) = solve([0.0; 3], [1.0, 0.0, 0.0], [600.0 + r, r, 0.0], [0.0, 1.0, 0.0]);
+    let csc1 = plan.candidates[0].path().unwrap();
+    assert_relative_eq!(csc1.length, 600.0 + FRAC_PI_2 * r, epsilon = 1e-7);
+    assert!(csc1.initial.angle < 1e-7, "{}", csc1.initial.angle);
+    assert!(csc1.initial.length.is_finite() && csc1.initial.radius.is_finite());
+}
+
+#[test]
+fn far_from_the_origin_and_far_apart_stays_exact() {
+    let offset = Vector3::new(6.4e6, -3.1e6, 2.0e5);
+    let (_, near) = solve([0.0; 3], [0.0, 1.0, 0.0], [300.0, 400.0, 500.0], [0.8270, -0.3678, 0.4252]);
+    let xf = offset + Vector3::new(300.0, 400.0, 500.0);
+    let (_, far) = solve(offset.into(), [0.0, 1.0, 0.0], xf.into(), [0.8270, -0.3678, 0.4252]);
+    for i in 0..4 {
+        assert_relative_eq!(length(&near, i).unwrap(), length(&far, i).unwrap(), max_relative = 1e-9);
+    }
+    // Hundreds of kilometres: CSC1 is the distance plus what the turns add.
+    let (p, long) = solve([0.0; 3], [0.0, 1.0, 0.0], [3.0e5, 4.0e5, 1.0e3], [1.0, 0.0, 0.0]);
+    let l = length(&long, 0).unwrap();
+    assert!(l > p.distance() && l < p.distance() + PI * r_v(), "{l}");
+}
+
+#[test]
+fn a_vehicle_with_nearly_equal_radii_is_handled() {
+    let v = Vehicle::from_radii(100.0, 100.0 * (1.0 + 1e-9)).unwrap();
+    let p = problem(Vector3::zeros(), Vector3::y(), Vector3::new(300.0, 400.0, 500.0), Vector3::x(), v);
+    let plan = plan(&p);
+    assert_sane(&p, &plan, "nearly equal radii");
+    assert!(plan.optimal_path().is_some());
+}
+
+fn dense() -> SeedOptions {
+    SeedOptions {
+        polar_rows: 96,
+        azimuth_columns: 128,
+        cap_rows: 16,
+        pole_rings: 10,
+        max_merit: 1.0,
+        max_seeds_per_type: 40,
+    }
+}
+
+/// The default search finds every type the dense one does, and a root no longer than it.
+fn assert_agrees_with_dense_search(p: &Problem, ours: &Plan, label: &str) {
+    let reference = plan_with(p, &dense());
+    for i in 0..4 {
+        match (length(ours, i), length(&reference, i)) {
+            (Some(a), Some(b)) => {
+                assert!(a <= b + 1e-6 * b, "{label} CSC{}: default {a}, dense {b}\n{p:?}", i + 1)
+            }
+            (None, Some(b)) => panic!("{label} CSC{}: default none, dense {b}\n{p:?}", i + 1),
+            _ => {}
+        }
+    }
+}
+
+#[test]
+fn near_u_turn_configurations_agree_with_a_dense_search() {
+    let mut rng = Rng(7);
+    for i in 0..120 {
+        let vehicle = rng.vehicle();
+        let rv = vehicle.vertical_radius();
+        let dhat = rng.unit();
+        let d = dhat * rng.range(4.05, 12.0) * rv;
+        let x0 = Vector3::new(rng.range(-1e3, 1e3), rng.range(-1e3, 1e3), rng.range(-1e3, 1e3));
+        let near_back =
+            |rng: &mut Rng, spread: f64| (-dhat + rng.unit() * rng.range(0.0, spread)).normalize();
+        // Start, goal or both heading close to straight away from the other end.
+        let (v1, v2) = match i % 3 {
+            0 => (near_back(&mut rng, 0.3), near_back(&mut rng, 0.3)),
+            1 => (near_back(&mut rng, 0.05), rng.unit()),
+            _ => (rng.unit(), near_back(&mut rng, 0.05)),
+        };
+        let p = problem(x0, v1, x0 + d, v2, vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, &format!("near-U-turn case {i}"));
+        assert_agrees_with_dense_search(&p, &ours, &format!("near-U-turn case {i}"));
+    }
+}
+
+#[test]
+fn goals_just_beyond_four_vertical_radii_agree_with_a_dense_search() {
+    let mut rng = Rng(8);
+    for i in 0..60 {
+        let vehicle = rng.vehicle();
+        let d = rng.unit() * rng.range(4.0001, 4.3) * vehicle.vertical_radius();
+        let p = problem(Vector3::zeros(), rng.unit(), d, rng.unit(), vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, &format!("close case {i}"));
+        assert_agrees_with_dense_search(&p, &ours, &format!("close case {i}"));
+    }
+}
