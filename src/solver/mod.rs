@@ -271,8 +271,9 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
     let mut seeds: [Vec<seed::Seed>; 4] = Default::default();
-    seed::seeds(&frame, &frame, seed::Chart::Forward, options, &mut seeds);
-    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &mut seeds);
+    let tables = seed::Tables::for_options(options);
+    seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
+    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
     let collinear = is_collinear(problem);
 
     let mut best: [Option<CscPath>; 4] = [None; 4];

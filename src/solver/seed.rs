@@ -17,7 +17,7 @@
 //! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
 //! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use nalgebra::Vector3;
 
@@ -57,16 +57,71 @@ impl Default for SeedOptions {
     }
 }
 
-impl SeedOptions {
-    /// Polar angles of the rows, increasing from `0` to `pi`, and the index of the first cap row.
-    fn rows(&self) -> (Vec<f64>, usize) {
-        let polar = self.polar_rows.max(2);
+/// One polar row of the grid.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    theta: f64,
+    st: f64,
+    ct: f64,
+    /// Number of azimuth columns in this row.
+    width: usize,
+    /// Index of this row's first column in [`Tables::cols`].
+    offset: usize,
+}
+
+/// The grid's angles and their sines and cosines, computed once per set of options.
+///
+/// Rows on the `v1` side (`t < pi/2`) get columns in proportion to their circumference, so that
+/// cells there are no smaller in `x` than at the equator: near `x = v1` the initial arc is short
+/// and its plane barely moves the chord (`|d d1 / d b| = r (1 - cos t) <= r sin t`). Rows on the
+/// U-turn side keep every column, because there the plane of the initial arc decides its chord.
+#[derive(Debug, Clone)]
+pub(crate) struct Tables {
+    rows: Vec<Row>,
+    /// Index of the first row of the reversed problem's cap.
+    cap_start: usize,
+    /// `(b, sin b, cos b)` of every row's azimuth columns, row after row.
+    cols: Vec<(f64, f64, f64)>,
+}
+
+impl Tables {
+    pub fn new(opts: &SeedOptions) -> Self {
+        let polar = opts.polar_rows.max(2);
         let h = PI / polar as f64;
-        let mut rows: Vec<f64> = (0..polar).map(|j| h * j as f64).collect();
-        rows.extend((1..=self.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
-        rows.push(PI);
-        let cap_start = rows.len() - 1 - self.pole_rings - self.cap_rows.min(polar - 1);
-        (rows, cap_start)
+        let mut thetas: Vec<f64> = (0..polar).map(|j| h * j as f64).collect();
+        thetas.extend((1..=opts.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
+        thetas.push(PI);
+        let cap_start = thetas.len() - 1 - opts.pole_rings - opts.cap_rows.min(polar - 1);
+        let full = opts.azimuth_columns.max(3);
+        let mut rows = Vec::with_capacity(thetas.len());
+        let mut cols = Vec::new();
+        for theta in thetas {
+            let (st, ct) = theta.sin_cos();
+            let width = if theta == 0.0 {
+                1
+            } else if theta < FRAC_PI_2 {
+                ((full as f64 * st).ceil() as usize).clamp(8.min(full), full)
+            } else {
+                full
+            };
+            rows.push(Row { theta, st, ct, width, offset: cols.len() });
+            cols.extend((0..width).map(|k| {
+                let b = TAU * k as f64 / width as f64;
+                let (sb, cb) = b.sin_cos();
+                (b, sb, cb)
+            }));
+        }
+        Self { rows, cap_start, cols }
+    }
+
+    /// The tables for `opts`: shared for the default options, built afresh for others.
+    pub fn for_options(opts: &SeedOptions) -> std::borrow::Cow<'static, Tables> {
+        static DEFAULT: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
+        if *opts == SeedOptions::default() {
+            std::borrow::Cow::Borrowed(DEFAULT.get_or_init(|| Tables::new(&SeedOptions::default())))
+        } else {
+            std::borrow::Cow::Owned(Tables::new(opts))
+        }
     }
 }
 
@@ -169,22 +224,20 @@ pub(crate) fn seeds(
     forward: &Frame,
     chart: Chart,
     opts: &SeedOptions,
+    tables: &Tables,
     out: &mut [Vec<Seed>; 4],
 ) {
-    let (thetas, cap_start) = opts.rows();
-    let cols = opts.azimuth_columns.max(3);
-    let rows = thetas.len();
+    let rows = &tables.rows;
     let first_row = match chart {
         Chart::Forward => 0,
-        Chart::ReversedCap => cap_start,
+        Chart::ReversedCap => tables.cap_start,
     };
-    let beta_of = |k: usize| TAU * k as f64 / cols as f64;
     let dist = frame.d.norm();
     let dhat = frame.d / dist;
     // A root's x is within asin(4 r_v / |D|) of D; widen by half a grid diagonal so the cell
     // nearest to a root at the cone's edge is still sampled.
     let half_angle = (4.0 / dist).min(1.0).asin();
-    let spacing = (PI / opts.polar_rows.max(2) as f64).hypot(TAU / cols as f64);
+    let spacing = (PI / opts.polar_rows.max(2) as f64).hypot(TAU / opts.azimuth_columns.max(3) as f64);
     let reach = (half_angle + 0.5 * spacing).min(PI);
     let cos_limit = reach.cos();
 
@@ -193,56 +246,52 @@ pub(crate) fn seeds(
     let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
     let gamma = v1.dot(&dhat).clamp(-1.0, 1.0).acos();
     let in_band = |t: f64| (t - gamma).abs() <= reach;
-    let Some(lo) = (first_row..rows).find(|&j| in_band(thetas[j])) else { return };
-    let hi = (lo..rows).take_while(|&j| in_band(thetas[j])).last().unwrap_or(lo);
-    let grid = Grid { lo, hi, cols };
+    let Some(lo) = (first_row..rows.len()).find(|&j| in_band(rows[j].theta)) else { return };
+    let hi = (lo..rows.len()).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
+    let grid = Grid { rows: &rows[..=hi], lo };
 
-    let columns: Vec<(Vector3<f64>, f64)> = (0..cols)
-        .map(|k| {
-            let (n, u) = frame.b1.normals(beta_of(k));
-            (n, frame.vehicle.radius(sin_inclination(&u)))
-        })
-        .collect();
+    // n(b) = cos b e1 + sin b e2, u(b) = v x n(b) = cos b e2 - sin b e1, and the radius of that plane.
+    let column = |c: usize| {
+        let (_, sb, cb) = tables.cols[c];
+        let (n, u) = (e1 * cb + e2 * sb, e2 * cb - e1 * sb);
+        (n, frame.vehicle.radius(sin_inclination(&u)))
+    };
     // Within a row, x . D = A + B cos(b - phi): the sampled columns are one arc of azimuths.
     let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
-    let phi = de2.atan2(de1);
+    let phi = de2.atan2(de1).rem_euclid(TAU);
     let spread = de1.hypot(de2);
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
-    let mut merit = vec![[f32::INFINITY; 4]; (hi - lo + 1) * cols];
+    let mut merit = vec![[f32::INFINITY; 4]; grid.cells()];
     let mut sampled: Vec<(usize, usize)> = Vec::with_capacity(merit.len());
-    for (j, theta) in thetas.iter().enumerate().take(hi + 1).skip(lo) {
-        let (st, ct) = theta.sin_cos();
-        let range = if j == 0 {
-            0..1
+    for (j, row) in rows.iter().enumerate().take(hi + 1).skip(lo) {
+        let cols = row.width;
+        let q = (cos_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
+        let range = if cols == 1 || q <= -1.0 || !q.is_finite() {
+            0..cols
+        } else if q > 1.0 {
+            0..0
         } else {
-            let q = (cos_limit - ct * v1.dot(&dhat)) / (st * spread);
-            if q <= -1.0 || !q.is_finite() {
+            // Columns within acos(q) of phi (one column of slack each side), unwrapped.
+            let step = TAU / cols as f64;
+            let half = q.acos() / step + 1.0;
+            let first = (phi / step - half).floor() as i64;
+            let last = (phi / step + half).ceil() as i64;
+            if last - first + 1 >= cols as i64 {
                 0..cols
-            } else if q > 1.0 {
-                0..0
             } else {
-                // Columns within acos(q) of phi (one column of slack each side), unwrapped.
-                let width = q.acos() / (TAU / cols as f64) + 1.0;
-                let centre = phi.rem_euclid(TAU) / (TAU / cols as f64);
-                let first = (centre - width).floor() as i64;
-                let last = (centre + width).ceil() as i64;
-                if last - first + 1 >= cols as i64 {
-                    0..cols
-                } else {
-                    // Shift into non-negative indices; `% cols` below wraps them.
-                    let start = first.rem_euclid(cols as i64) as usize;
-                    start..start + (last - first + 1) as usize
-                }
+                // Shift into non-negative indices; `% cols` below wraps them.
+                let start = first.rem_euclid(cols as i64) as usize;
+                start..start + (last - first + 1) as usize
             }
         };
         for kk in range {
             let k = kk % cols;
-            let (n1, r1) = &columns[k];
-            let x = v1 * ct + n1 * st;
+            let (n1, r1) = column(row.offset + k);
+            let x = v1 * row.ct + n1 * row.st;
             if x.dot(&dhat) < cos_limit {
                 continue;
             }
-            let (d1, d2) = chords(frame, &x, st, ct, n1, *r1);
+            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
             let cell = &mut merit[grid.index(j, k)];
             for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
                 let w = frame.d - d1 * *s1 - d2 * *s2;
@@ -268,14 +317,15 @@ pub(crate) fn seeds(
         let found = &mut found[t];
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
-            let (theta, beta) = (thetas[j], beta_of(k));
-            let (st, ct) = theta.sin_cos();
-            let x = v1 * ct + columns[k].0 * st;
-            let (d1, d2) = chords(frame, &x, st, ct, &columns[k].0, columns[k].1);
+            let row = rows[j];
+            let beta = tables.cols[row.offset + k].0;
+            let (n1, r1) = column(row.offset + k);
+            let x = v1 * row.ct + n1 * row.st;
+            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
             let (s1, s2) = TYPE_SIGN_VALUES[t];
             let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
             // In this chart the initial arc is known exactly; the final one follows from x.
-            let (a1, b1) = if *short1 { (theta, beta) } else { (TAU - theta, beta + PI) };
+            let (a1, b1) = if *short1 { (row.theta, beta) } else { (TAU - row.theta, beta + PI) };
             let (target, p) = match chart {
                 Chart::Forward => {
                     let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
@@ -294,18 +344,22 @@ pub(crate) fn seeds(
     }
 }
 
-/// Layout of the merit grids: four types, polar rows `lo..=hi` (row 0, if present, a single
-/// cell), `cols` columns; cells outside are never sampled.
-struct Grid {
+/// Layout of the merit grids: polar rows `lo..rows.len()` of varying width, row after row, the
+/// four types side by side in each cell; cells outside the cone are never sampled (infinite).
+struct Grid<'a> {
+    rows: &'a [Row],
     lo: usize,
-    hi: usize,
-    cols: usize,
 }
 
-impl Grid {
+impl Grid<'_> {
+    fn cells(&self) -> usize {
+        let last = self.rows[self.rows.len() - 1];
+        last.offset + last.width - self.rows[self.lo].offset
+    }
+
     #[inline]
     fn index(&self, j: usize, k: usize) -> usize {
-        (j - self.lo) * self.cols + k
+        self.rows[j].offset - self.rows[self.lo].offset + k
     }
 
     /// Whether cell `(j, k)` of type `t` is no worse than every sampled neighbour (the azimuth wraps
@@ -318,24 +372,36 @@ impl Grid {
             let other = merit[self.index(jj, kk)][t];
             other < m || (other == m && (jj, kk) < (j, k))
         };
-        if j == 0 {
-            return self.hi < 1 || !(0..self.cols).any(|kk| beats(1, kk));
+        let width = self.rows[j].width;
+        if width > 1 {
+            let left = if k == 0 { width - 1 } else { k - 1 };
+            let right = if k + 1 == width { 0 } else { k + 1 };
+            if beats(j, left) || beats(j, right) {
+                return false;
+            }
         }
-        let left = if k == 0 { self.cols - 1 } else { k - 1 };
-        let right = if k + 1 == self.cols { 0 } else { k + 1 };
-        if beats(j, left) || beats(j, right) {
-            return false;
-        }
-        for jj in [j - 1, j + 1] {
-            if jj < self.lo || jj > self.hi {
+        let hi = self.rows.len() - 1;
+        for jj in [j.wrapping_sub(1), j + 1] {
+            if jj < self.lo || jj > hi {
                 continue;
             }
-            if jj == 0 {
-                if beats(0, 0) {
+            let other = self.rows[jj].width;
+            if other == 1 || width == 1 {
+                // The pole is one cell, adjacent to every cell of the next row.
+                if (0..other).any(|kk| beats(jj, kk)) {
                     return false;
                 }
-            } else if beats(jj, left) || beats(jj, k) || beats(jj, right) {
-                return false;
+                continue;
+            }
+            // The columns of row jj that overlap column k's azimuth span, and one more each side.
+            let centre = (k as f64 + 0.5) * other as f64 / width as f64;
+            let reach = 0.5 * other as f64 / width as f64 + 1.0;
+            let first = (centre - reach).floor() as i64;
+            let last = (centre + reach).ceil() as i64 - 1;
+            for kk in first..=last.min(first + other as i64 - 1) {
+                if beats(jj, kk.rem_euclid(other as i64) as usize) {
+                    return false;
+                }
             }
         }
         true
