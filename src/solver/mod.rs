@@ -3,7 +3,9 @@
 //!
 //! Pipeline for one [`Problem`]:
 //! 1. [`seed`]: a coarse search of the tangent-direction sphere in arc-angle charts finds seeds
-//!    for every root of every type, including roots beside the U-turn singularities.
+//!    for every root of every type, including roots beside the U-turn singularities and beside
+//!    full loops (about `v1` for the initial arc, and about `-v2` and `v2` of the reversed flight
+//!    for the final arc).
 //! 2. [`closure`]: each seed is polished by damped Newton on the closure equations written in
 //!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
 //!    actually converged to, whatever type its seed was for.
@@ -274,6 +276,7 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     let tables = seed::Tables::for_options(options);
     seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
+    seed::seeds(&reversed, &frame, seed::Chart::ReversedLoopCap, options, &tables, &mut seeds);
     let collinear = is_collinear(problem);
 
     let mut best: [Option<CscPath>; 4] = [None; 4];

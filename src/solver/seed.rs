@@ -4,9 +4,9 @@
 //! but one root of types with several. Instead the tangent direction `x` is sampled on the sphere
 //! in spherical coordinates about `v1` (polar angle `t` = the initial arc's turn, azimuth `b` = its
 //! plane), where the initial arc is evaluated in arc-angle form, so the U-turn `x = -v1` is a whole
-//! row of distinct samples rather than one singular point. The final arc's U-turn `x = -v2` is
-//! covered the same way by searching a polar cap of the reversed problem (goal to start), whose
-//! initial arc is the forward final arc.
+//! row of distinct samples rather than one singular point. The final arc's U-turn `x = -v2` and
+//! its near-full loops `x = v2` are covered the same way by searching two polar caps of the
+//! reversed problem (goal to start), whose initial arc is the forward final arc.
 //!
 //! For each sample and each type the merit is `sin^2(angle(x, W))` with
 //! `W = D - s1 d1(x) - s2 d2(x)` (the closure equation solved for the straight segment); a root has
@@ -17,7 +17,7 @@
 //! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
 //! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
@@ -71,15 +71,17 @@ struct Row {
 
 /// The grid's angles and their sines and cosines, computed once per set of options.
 ///
-/// Rows on the `v1` side (`t < pi/2`) get columns in proportion to their circumference, so that
-/// cells there are no smaller in `x` than at the equator: near `x = v1` the initial arc is short
-/// and its plane barely moves the chord (`|d d1 / d b| = r (1 - cos t) <= r sin t`). Rows on the
-/// U-turn side keep every column, because there the plane of the initial arc decides its chord.
+/// Every row but the pole has all the columns, although near `x = v1` they are closer in `x` than
+/// at the equator: there the initial arc is a full loop (long type) whose plane is free, and its
+/// plane angle must be seeded as finely as anywhere (a test case with a near-full-loop root was
+/// missed with columns in proportion to the circumference).
 #[derive(Debug, Clone)]
 pub(crate) struct Tables {
     rows: Vec<Row>,
-    /// Index of the first row of the reversed problem's cap.
+    /// Index of the first row of the reversed problem's U-turn cap.
     cap_start: usize,
+    /// Index of the last row of the reversed problem's cap around its pole.
+    loop_cap_end: usize,
     /// `(b, sin b, cos b)` of every row's azimuth columns, row after row.
     cols: Vec<(f64, f64, f64)>,
 }
@@ -97,13 +99,7 @@ impl Tables {
         let mut cols = Vec::new();
         for theta in thetas {
             let (st, ct) = theta.sin_cos();
-            let width = if theta == 0.0 {
-                1
-            } else if theta < FRAC_PI_2 {
-                ((full as f64 * st).ceil() as usize).clamp(8.min(full), full)
-            } else {
-                full
-            };
+            let width = if theta == 0.0 { 1 } else { full };
             rows.push(Row { theta, st, ct, width, offset: cols.len() });
             cols.extend((0..width).map(|k| {
                 let b = TAU * k as f64 / width as f64;
@@ -111,7 +107,8 @@ impl Tables {
                 (b, sb, cb)
             }));
         }
-        Self { rows, cap_start, cols }
+        let loop_cap_end = opts.cap_rows.min(polar - 1);
+        Self { rows, cap_start, loop_cap_end, cols }
     }
 
     /// The tables for `opts`: shared for the default options, built afresh for others.
@@ -212,13 +209,18 @@ fn final_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: bo
 pub(crate) enum Chart {
     /// The whole sphere about `v1` of the forward problem.
     Forward,
-    /// The cap of the reversed problem's polar rows nearest its U-turn, mapped back to forward
-    /// parameters (`reversed` is the reversed problem's frame).
+    /// The cap of the reversed problem's polar rows nearest its U-turn (`x` near `-v2`), mapped
+    /// back to forward parameters.
     ReversedCap,
+    /// The cap of the reversed problem's polar rows nearest its pole (`x` near `v2`, where a long
+    /// final arc is almost a full loop whose plane the final arc's own chart must seed), mapped
+    /// back to forward parameters.
+    ReversedLoopCap,
 }
 
 /// Seeds of all four types from one chart of `frame`; `forward` is the problem the seeds are for
-/// (the same as `frame` for [`Chart::Forward`]).
+/// (the same as `frame` for [`Chart::Forward`]; for the reversed charts `frame` is the reversed
+/// problem's).
 pub(crate) fn seeds(
     frame: &Frame,
     forward: &Frame,
@@ -228,9 +230,10 @@ pub(crate) fn seeds(
     out: &mut [Vec<Seed>; 4],
 ) {
     let rows = &tables.rows;
-    let first_row = match chart {
-        Chart::Forward => 0,
-        Chart::ReversedCap => tables.cap_start,
+    let (first_row, last_row) = match chart {
+        Chart::Forward => (0, rows.len() - 1),
+        Chart::ReversedCap => (tables.cap_start, rows.len() - 1),
+        Chart::ReversedLoopCap => (0, tables.loop_cap_end),
     };
     let dist = frame.d.norm();
     let dhat = frame.d / dist;
@@ -246,8 +249,8 @@ pub(crate) fn seeds(
     let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
     let gamma = v1.dot(&dhat).clamp(-1.0, 1.0).acos();
     let in_band = |t: f64| (t - gamma).abs() <= reach;
-    let Some(lo) = (first_row..rows.len()).find(|&j| in_band(rows[j].theta)) else { return };
-    let hi = (lo..rows.len()).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
+    let Some(lo) = (first_row..=last_row).find(|&j| in_band(rows[j].theta)) else { return };
+    let hi = (lo..=last_row).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
     let grid = Grid { rows: &rows[..=hi], lo };
 
     // n(b) = cos b e1 + sin b e2, u(b) = v x n(b) = cos b e2 - sin b e1, and the radius of that plane.
@@ -331,7 +334,7 @@ pub(crate) fn seeds(
                     let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
                     (t, Params::new(a1, b1, a2, b2, l))
                 }
-                Chart::ReversedCap => {
+                Chart::ReversedCap | Chart::ReversedLoopCap => {
                     // The reversed initial arc is the forward final arc (same angle and centre), the
                     // reversed final arc the forward initial one, and x is reversed.
                     let (n_rev, _) = frame.b1.normals(b1);
@@ -372,36 +375,26 @@ impl Grid<'_> {
             let other = merit[self.index(jj, kk)][t];
             other < m || (other == m && (jj, kk) < (j, k))
         };
-        let width = self.rows[j].width;
-        if width > 1 {
-            let left = if k == 0 { width - 1 } else { k - 1 };
-            let right = if k + 1 == width { 0 } else { k + 1 };
-            if beats(j, left) || beats(j, right) {
-                return false;
-            }
-        }
         let hi = self.rows.len() - 1;
-        for jj in [j.wrapping_sub(1), j + 1] {
+        if j == 0 {
+            return j + 1 > hi || !(0..self.rows[1].width).any(|kk| beats(1, kk));
+        }
+        let cols = self.rows[j].width;
+        let left = if k == 0 { cols - 1 } else { k - 1 };
+        let right = if k + 1 == cols { 0 } else { k + 1 };
+        if beats(j, left) || beats(j, right) {
+            return false;
+        }
+        for jj in [j - 1, j + 1] {
             if jj < self.lo || jj > hi {
                 continue;
             }
-            let other = self.rows[jj].width;
-            if other == 1 || width == 1 {
-                // The pole is one cell, adjacent to every cell of the next row.
-                if (0..other).any(|kk| beats(jj, kk)) {
+            if jj == 0 {
+                if beats(0, 0) {
                     return false;
                 }
-                continue;
-            }
-            // The columns of row jj that overlap column k's azimuth span, and one more each side.
-            let centre = (k as f64 + 0.5) * other as f64 / width as f64;
-            let reach = 0.5 * other as f64 / width as f64 + 1.0;
-            let first = (centre - reach).floor() as i64;
-            let last = (centre + reach).ceil() as i64 - 1;
-            for kk in first..=last.min(first + other as i64 - 1) {
-                if beats(jj, kk.rem_euclid(other as i64) as usize) {
-                    return false;
-                }
+            } else if beats(jj, left) || beats(jj, k) || beats(jj, right) {
+                return false;
             }
         }
         true

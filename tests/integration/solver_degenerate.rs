@@ -229,3 +229,24 @@ fn goals_just_beyond_four_vertical_radii_agree_with_a_dense_search() {
         assert_agrees_with_dense_search(&p, &ours, &format!("close case {i}"));
     }
 }
+
+#[test]
+fn near_full_loop_final_arc_is_found() {
+    // Found by the reversal property: CSC4's final arc turns 2 pi - 0.035 rad (x within 2 degrees
+    // of v2), where the loop's plane barely moves the chord; it is seeded from the reversed
+    // problem's cap around its pole. Flown backwards the same root is CSC4's initial arc.
+    let vehicle = Vehicle::from_performance(19.8984602633848, 2.115545576839887, 9.80665).unwrap();
+    let p = problem(
+        Vector3::new(527.7797061130336, 832.5129185277722, 191.4991627717493),
+        Vector3::new(-0.42401744170884753, 0.02436335257646271, -0.9053262595207978),
+        Vector3::new(485.4284111725468, 692.7363178926971, -172.20833295639653),
+        Vector3::new(-0.0813183012453445, -0.34391127239147645, -0.9354744093798862),
+        vehicle,
+    );
+    let plan = plan(&p);
+    assert_sane(&p, &plan, "near full loop");
+    let csc4 = plan.candidates[3].path().expect("CSC4 exists (834.6837 m flown backwards)");
+    assert_relative_eq!(csc4.length, 834.6836925108, epsilon = 1e-6);
+    assert!(csc4.final_arc.angle > TAU - 0.05, "{}", csc4.final_arc.angle);
+    assert_agrees_with_dense_search(&p, &plan, "near full loop");
+}
