@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 DURATION="${1:-10}"
 PORT="${LOADTEST_PORT:-18181}"
 CONNECTIONS=32
-THREADS=2
+THREADS="${LOADTEST_THREADS:-2}"
 
 if ! command -v wrk >/dev/null 2>&1; then
   echo "installing wrk (Debian package)" >&2

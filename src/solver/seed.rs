@@ -107,7 +107,9 @@ impl Tables {
                 (b, sb, cb)
             }));
         }
-        let loop_cap_end = opts.cap_rows.min(polar - 1);
+        // Half the U-turn cap suffices: only long final arcs need it, and their plane only
+        // matters within a few degrees of the full loop.
+        let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
         Self { rows, cap_start, loop_cap_end, cols }
     }
 
@@ -317,6 +319,11 @@ pub(crate) fn seeds(
         }
     }
     for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
+        // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the forward
+        // chart seeds it. Only near-full loops (long, here the reversed initial arc) need this cap.
+        if chart == Chart::ReversedLoopCap && *short1 {
+            continue;
+        }
         let found = &mut found[t];
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
