@@ -268,8 +268,14 @@ pub(crate) fn seeds(
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
     let mut merit = vec![[f32::INFINITY; 4]; grid.cells()];
     let mut sampled: Vec<(usize, usize)> = Vec::with_capacity(merit.len());
+    let margin = 0.5 * spacing;
+    let (cos_margin, sin_margin) = (margin.cos(), margin.sin());
+    let v2 = frame.b2.v;
     for (j, row) in rows.iter().enumerate().take(hi + 1).skip(lo) {
         let cols = row.width;
+        // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
+        // across half a cell.
+        let chord1 = 2.0 * (0.5 * row.theta).sin() + margin;
         let q = (cos_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
         let range = if cols == 1 || q <= -1.0 || !q.is_finite() {
             0..cols
@@ -293,7 +299,15 @@ pub(crate) fn seeds(
             let k = kk % cols;
             let (n1, r1) = column(row.offset + k);
             let x = v1 * row.ct + n1 * row.st;
-            if x.dot(&dhat) < cos_limit {
+            let along_d = x.dot(&dhat);
+            if along_d < cos_limit {
+                continue;
+            }
+            // Tighter, per cell: a root has sin(angle(x, D)) <= (|d1| + |d2|) / |D| with
+            // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x.
+            let chord2 = 2.0 * (0.5 * (1.0 - v2.dot(&x))).max(0.0).sqrt() + margin;
+            let bound = (chord1 + chord2) / dist;
+            if bound < 1.0 && along_d < (1.0 - bound * bound).sqrt() * cos_margin - bound * sin_margin {
                 continue;
             }
             let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
