@@ -51,7 +51,7 @@ impl Default for SeedOptions {
             azimuth_columns: 48,
             cap_rows: 6,
             pole_rings: 6,
-            max_merit: 0.75,
+            max_merit: 0.25,
             max_seeds_per_type: 6,
         }
     }
