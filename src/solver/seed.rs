@@ -266,8 +266,11 @@ pub(crate) fn seeds(
     let phi = de2.atan2(de1).rem_euclid(TAU);
     let spread = de1.hypot(de2);
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
-    let mut merit = vec![[f32::INFINITY; 4]; grid.cells()];
-    let mut sampled: Vec<(usize, usize)> = Vec::with_capacity(merit.len());
+    // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
+    let Scratch { mut merit, mut sampled, mut found } = SCRATCH.take();
+    merit.clear();
+    merit.resize(grid.cells(), [f32::INFINITY; 4]);
+    sampled.clear();
     let margin = 0.5 * spacing;
     let (cos_margin, sin_margin) = (margin.cos(), margin.sin());
     let v2 = frame.b2.v;
@@ -323,22 +326,19 @@ pub(crate) fn seeds(
         }
     }
 
-    let mut found: [Vec<(f32, usize, usize)>; 4] = Default::default();
-    for &(j, k) in &sampled {
-        let cell = &merit[grid.index(j, k)];
-        for (t, list) in found.iter_mut().enumerate() {
-            if f64::from(cell[t]) <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
-                list.push((cell[t], j, k));
-            }
-        }
-    }
     for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
         // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the forward
         // chart seeds it. Only near-full loops (long, here the reversed initial arc) need this cap.
         if chart == Chart::ReversedLoopCap && *short1 {
             continue;
         }
-        let found = &mut found[t];
+        found.clear();
+        for &(j, k) in &sampled {
+            let m = merit[grid.index(j, k)][t];
+            if f64::from(m) <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
+                found.push((m, j, k));
+            }
+        }
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
             let row = rows[j];
@@ -366,6 +366,19 @@ pub(crate) fn seeds(
             out[target].push(Seed { p });
         }
     }
+    SCRATCH.set(Scratch { merit, sampled, found });
+}
+
+/// Buffers of [`seeds`], kept per thread between plans.
+#[derive(Default)]
+struct Scratch {
+    merit: Vec<[f32; 4]>,
+    sampled: Vec<(usize, usize)>,
+    found: Vec<(f32, usize, usize)>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 
 /// Layout of the merit grids: polar rows `lo..rows.len()` of varying width, row after row, the
