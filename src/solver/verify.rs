@@ -47,6 +47,8 @@ pub struct VerifyError {
     pub tolerance: f64,
 }
 
+type R = Result<(), VerifyError>;
+
 struct Checker {
     pos_tol: f64,
     dir_tol: f64,
@@ -54,29 +56,37 @@ struct Checker {
     found: Verification,
 }
 
+/// What a distance between two vectors measures, and so which tolerance and record it uses.
+#[derive(Clone, Copy)]
+enum Measure {
+    Position,
+    Direction,
+}
+
 impl Checker {
-    fn position(
-        &mut self,
-        part: &'static str,
-        what: &'static str,
-        a: &Vector3<f64>,
-        b: &Vector3<f64>,
-    ) -> Result<(), VerifyError> {
-        let value = (a - b).norm();
-        self.found.position_error = self.found.position_error.max(value);
-        within(part, what, value, self.pos_tol)
+    fn position(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
+        self.distance(Measure::Position, part, what, a, b)
     }
 
-    fn direction(
+    fn direction(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
+        self.distance(Measure::Direction, part, what, a, b)
+    }
+
+    fn distance(
         &mut self,
+        measure: Measure,
         part: &'static str,
         what: &'static str,
         a: &Vector3<f64>,
         b: &Vector3<f64>,
-    ) -> Result<(), VerifyError> {
+    ) -> R {
         let value = (a - b).norm();
-        self.found.direction_error = self.found.direction_error.max(value);
-        within(part, what, value, self.dir_tol)
+        let (record, tolerance) = match measure {
+            Measure::Position => (&mut self.found.position_error, self.pos_tol),
+            Measure::Direction => (&mut self.found.direction_error, self.dir_tol),
+        };
+        *record = record.max(value);
+        within(part, what, value, tolerance)
     }
 
     fn scalar(
