@@ -30,8 +30,12 @@ pub struct SeedOptions {
     pub polar_rows: usize,
     /// Azimuth columns over `[0, 2 pi)`.
     pub azimuth_columns: usize,
-    /// Uniform rows of the reversed problem's polar cap around the final arc's U-turn.
+    /// Uniform rows of the polar cap around a U-turn: the reversed problem's search covers only
+    /// these, and in both charts they are subdivided `cap_subdivision` times.
     pub cap_rows: usize,
+    /// How many rows each uniform row of the U-turn cap becomes (1: no refinement). Near a half
+    /// turn the other arc's chord turns fastest with `x`, and two roots can be a few degrees apart.
+    pub cap_subdivision: usize,
     /// Extra rows between the last uniform row and the U-turn pole, at `pi - h f` for
     /// `f = 10^(-1/2), 10^(-1), ...` with `h` the uniform spacing. They resolve roots within a
     /// fraction of a degree of a half turn, where the other arc's plane turns fastest with `x`.
@@ -43,13 +47,15 @@ pub struct SeedOptions {
 }
 
 impl Default for SeedOptions {
-    /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree cap and six rings down to 0.0018 degrees
-    /// from the U-turn: checked against a grid 16 times finer on adversarial configurations.
+    /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density, and
+    /// six rings down to 0.0018 degrees from the U-turn: checked against a grid 16 times finer on
+    /// adversarial configurations (near-U-turn families: 0 differences in 8000 type-cases).
     fn default() -> Self {
         Self {
             polar_rows: 32,
             azimuth_columns: 48,
             cap_rows: 6,
+            cap_subdivision: 2,
             pole_rings: 6,
             max_merit: 0.25,
             max_seeds_per_type: 6,
@@ -90,10 +96,20 @@ impl Tables {
     pub fn new(opts: &SeedOptions) -> Self {
         let polar = opts.polar_rows.max(2);
         let h = PI / polar as f64;
-        let mut thetas: Vec<f64> = (0..polar).map(|j| h * j as f64).collect();
+        let first_cap_row = polar - opts.cap_rows.clamp(1, polar - 1);
+        let split = opts.cap_subdivision.max(1);
+        let mut thetas: Vec<f64> = Vec::new();
+        let mut cap_start = 0;
+        for j in 0..polar {
+            if j == first_cap_row {
+                cap_start = thetas.len();
+            }
+            // Cap rows are split, except the last uniform row whose cell the rings refine.
+            let parts = if j >= first_cap_row && j + 1 < polar { split } else { 1 };
+            thetas.extend((0..parts).map(|i| h * (j as f64 + i as f64 / parts as f64)));
+        }
         thetas.extend((1..=opts.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
         thetas.push(PI);
-        let cap_start = thetas.len() - 1 - opts.pole_rings - opts.cap_rows.min(polar - 1);
         let full = opts.azimuth_columns.max(3);
         let mut rows = Vec::with_capacity(thetas.len());
         let mut cols = Vec::new();

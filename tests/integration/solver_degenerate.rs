@@ -173,6 +173,7 @@ fn dense() -> SeedOptions {
         polar_rows: 96,
         azimuth_columns: 128,
         cap_rows: 16,
+        cap_subdivision: 1,
         pole_rings: 10,
         max_merit: 1.0,
         max_seeds_per_type: 40,
