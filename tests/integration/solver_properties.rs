@@ -116,7 +116,7 @@ fn every_reported_path_passes_an_independent_check_over_random_configurations() 
 #[test]
 fn translation_leaves_every_length_unchanged() {
     let mut rng = Rng(2);
-    for i in 0..500 {
+    for i in 0..1000 {
         let p = rng.problem();
         let shift = rng.unit() * rng.range(0.0, 1e5);
         let moved = Problem::new(
@@ -134,7 +134,7 @@ fn translation_leaves_every_length_unchanged() {
 #[test]
 fn rotation_about_the_vertical_leaves_every_length_unchanged() {
     let mut rng = Rng(3);
-    for i in 0..500 {
+    for i in 0..1000 {
         let p = rng.problem();
         let r = Rotation3::from_axis_angle(&Vector3::z_axis(), rng.range(0.0, std::f64::consts::TAU));
         let turn = |pose: &Pose| problem_pose(r * pose.position, r * pose.direction.into_inner());
@@ -152,7 +152,7 @@ fn problem_pose(position: Vector3<f64>, direction: Vector3<f64>) -> Pose {
 #[test]
 fn flying_the_problem_backwards_gives_the_same_lengths_with_the_arcs_swapped() {
     let mut rng = Rng(4);
-    for i in 0..500 {
+    for i in 0..1000 {
         let p = rng.problem();
         let forward = lengths(&plan(&p));
         let backward = plan(&p.reversed());
@@ -166,7 +166,7 @@ fn flying_the_problem_backwards_gives_the_same_lengths_with_the_arcs_swapped() {
 #[test]
 fn scaling_positions_and_radii_scales_every_length() {
     let mut rng = Rng(5);
-    for i in 0..300 {
+    for i in 0..1000 {
         let p = rng.problem();
         let k = rng.range(0.01, 100.0);
         let v = p.vehicle();
