@@ -77,3 +77,63 @@ pub fn sample(path: &CscPath, problem: &Problem, step: f64) -> Vec<PathPose> {
     });
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Pose, Vehicle};
+    use crate::solver::plan;
+
+    fn problem(v1: Vector3<f64>, xf: Vector3<f64>, v2: Vector3<f64>) -> Problem {
+        let vehicle = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+        Problem::new(Pose::new(Vector3::zeros(), v1).unwrap(), Pose::new(xf, v2).unwrap(), vehicle).unwrap()
+    }
+
+    #[test]
+    fn sample_count_merges_a_step_that_divides_the_length() {
+        assert_eq!(sample_count(100.0, 10.0), 11);
+        assert_eq!(sample_count(100.5, 10.0), 12);
+        assert_eq!(sample_count(5.0, 10.0), 2);
+        assert_eq!(sample_count(100.0, 1e-300), usize::MAX);
+    }
+
+    #[test]
+    fn pose_is_continuous_across_the_tangent_points() {
+        let p =
+            problem(Vector3::y(), Vector3::new(300.0, 400.0, 500.0), Vector3::new(0.827, -0.3678, 0.4252));
+        for candidate in plan(&p).candidates.iter().filter_map(|c| c.path()) {
+            for s in [candidate.initial.length, candidate.initial.length + candidate.straight.length] {
+                let (before, after) = (pose_at(candidate, s - 1e-9), pose_at(candidate, s + 1e-9));
+                assert!(
+                    (before.position - after.position).norm() < 1e-6,
+                    "{}: position jumps at {s}",
+                    candidate.kind
+                );
+                assert!(
+                    (before.direction - after.direction).norm() < 1e-6,
+                    "{}: direction jumps at {s}",
+                    candidate.kind
+                );
+            }
+            let end = pose_at(candidate, candidate.length);
+            assert!((end.position - p.goal().position).norm() < 1e-6, "{}: ends at the goal", candidate.kind);
+            assert_eq!(pose_at(candidate, -5.0).s, 0.0, "s is clamped");
+        }
+    }
+
+    #[test]
+    fn a_straight_line_path_samples_along_the_line() {
+        let p = problem(Vector3::x(), Vector3::new(1000.0, 0.0, 0.0), Vector3::x());
+        let plan = plan(&p);
+        let straight = plan.candidates[0].path().unwrap();
+        let samples = sample(straight, &p, 100.0);
+        assert_eq!(samples.len(), 11);
+        for (k, s) in samples.iter().enumerate() {
+            assert!(
+                (s.position - Vector3::new(100.0 * k as f64, 0.0, 0.0)).norm() < 1e-9,
+                "sample {k}: {s:?}"
+            );
+            assert!((s.direction - Vector3::x()).norm() < 1e-12);
+        }
+    }
+}
