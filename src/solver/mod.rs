@@ -21,7 +21,11 @@
 //! - Vertical `v1` or `v2`: every plane through it is vertical, radius `r_v`; answers are finite.
 //! - Exactly reversed headings and a goal straight behind the start: the initial or final arc is
 //!   (close to) a half turn; the arc-angle form handles it, and every type is either a verified path
-//!   or "no solution".
+//!   or "no solution". An arc of exactly `pi` is both short and long, so the same path can be
+//!   reported for two types (the goal straight behind with the same heading: all four).
+//! - Collinear configurations (both directions along the start-goal line): every plane through
+//!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
+//!   smallest radii, is reported.
 //! - A type may have no root although the existence check passes: it is reported as
 //!   [`Candidate::NotFound`] with a reason, never as a guess.
 

@@ -15,7 +15,9 @@
 //! Rows are uniform in the polar angle, plus rings converging on the U-turn pole.
 //!
 //! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
-//! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`.
+//! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`;
+//! per cell the bound tightens to `asin(2 r_v (sin(t1/2) + sin(t2/2)) / |D|)` with the arcs' own
+//! turn angles, widened by half a cell.
 
 use std::f64::consts::{PI, TAU};
 
@@ -48,8 +50,9 @@ pub struct SeedOptions {
 
 impl Default for SeedOptions {
     /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density, and
-    /// six rings down to 0.0018 degrees from the U-turn: checked against a grid 16 times finer on
-    /// adversarial configurations (near-U-turn families: 0 differences in 8000 type-cases).
+    /// six rings down to 0.006 degrees from the U-turn: checked against a grid 16 times finer on
+    /// adversarial configurations (near-U-turn families: one difference, of 1e-6 m, in 8000
+    /// type-cases; random, just-feasible, planar and vertical families: none in 4000 each).
     fn default() -> Self {
         Self {
             polar_rows: 32,
