@@ -16,11 +16,13 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// bug (a zero vector with rounding noise) than an intent, and normalising it would amplify noise.
 pub const MIN_DIRECTION_NORM: f64 = 1e-9;
 
-/// Largest accepted ratio of the start-goal distance to the vertical turn radius.
+/// Largest accepted ratio of the start-goal distance to the vertical turn radius (for
+/// `r_v = 20 m`, 200,000 km).
 ///
-/// Beyond it the arcs are below the floating-point resolution of the straight segment and no
-/// geometry can be verified meaningfully.
-pub const MAX_DISTANCE_RATIO: f64 = 1e9;
+/// Beyond it the turns shrink towards the floating-point resolution of the straight segment and
+/// the closure can no longer be verified reliably (measured: every type found and verified up to
+/// 1e7 in 80 directions per decade; 2 of 80 missed at 1e8).
+pub const MAX_DISTANCE_RATIO: f64 = 1e7;
 
 /// Why a vehicle or a problem could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]

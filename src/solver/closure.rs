@@ -121,9 +121,17 @@ impl Frame {
         }
     }
 
-    /// Convergence threshold on the residual's largest component.
+    /// Convergence threshold on the position residual's largest component (units of `r_v`),
+    /// relative to the problem's size.
     pub fn tolerance(&self) -> f64 {
         RESIDUAL_TOL * self.d.norm().max(1.0)
+    }
+
+    /// Whether residual `res` has converged: positions relative to the problem's size, the
+    /// tangent mismatch `x1 - x2` absolutely (it is a difference of unit vectors, and over a long
+    /// straight a small angle becomes a large offset).
+    fn converged(&self, res: &Vector6<f64>) -> bool {
+        res.fixed_rows::<3>(0).amax() <= self.tolerance() && res.fixed_rows::<3>(3).amax() <= RESIDUAL_TOL
     }
 }
 
@@ -222,7 +230,6 @@ pub(crate) fn polish(frame: &Frame, p: Params) -> Option<Root> {
 /// [`polish`] with the unknowns where `free` is false held at their seed values (used to keep both
 /// arcs in one chosen plane).
 pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Option<Root> {
-    let tol = frame.tolerance();
     let evaluate = |p: &Params| {
         let (res, mut jac) = evaluate(frame, p, true);
         for (j, keep) in free.iter().enumerate() {
@@ -236,9 +243,8 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
     let mut cost = res.norm_squared();
     let mut lambda = 1e-6;
     for iteration in 0..MAX_ITERATIONS {
-        let worst = res.amax();
-        if worst <= tol {
-            return Some(Root { p, residual: worst, iterations: iteration });
+        if frame.converged(&res) {
+            return Some(Root { p, residual: res.fixed_rows::<3>(0).amax(), iterations: iteration });
         }
         let jt = jac.transpose();
         let normal: Matrix5<f64> = jt * jac;
@@ -272,8 +278,11 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
             break;
         }
     }
-    let worst = res.amax();
-    (worst <= tol).then_some(Root { p, residual: worst, iterations: MAX_ITERATIONS })
+    frame.converged(&res).then_some(Root {
+        p,
+        residual: res.fixed_rows::<3>(0).amax(),
+        iterations: MAX_ITERATIONS,
+    })
 }
 
 #[cfg(test)]

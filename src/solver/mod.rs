@@ -281,6 +281,7 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedLoopCap, options, &tables, &mut seeds);
+    seed::straight_line_seeds(&frame, options, &mut seeds);
     let collinear = is_collinear(problem);
 
     let mut best: [Option<CscPath>; 4] = [None; 4];
@@ -348,17 +349,17 @@ fn build(problem: &Problem, frame: &Frame, root: &Root) -> Vec<(CscType, CscPath
     for (k1, a1, b1) in arc_variants(root.p[0], root.p[1]).into_iter().flatten() {
         for (k2, a2, b2) in arc_variants(root.p[2], root.p[3]).into_iter().flatten() {
             let kind = CscType::from_kinds(k1, k2);
-            out.push((kind, build_path(problem, frame, kind, [a1, b1, a2, b2, l.max(0.0)], root)));
+            out.push((kind, build_path(problem, frame, kind, [a1, b1, a2, b2], root)));
         }
     }
     out
 }
 
-/// The explicit geometry for arc angles and plane angles `[a1, b1, a2, b2, L]` (scaled `L`).
-fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 5], root: &Root) -> CscPath {
-    let [a1, b1, a2, b2, l] = p;
+/// The explicit geometry for arc angles and plane angles `[a1, b1, a2, b2]`: the straight joins
+/// the two arcs' tangent points.
+fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root: &Root) -> CscPath {
+    let [a1, b1, a2, b2] = p;
     let rv = problem.vehicle().vertical_radius();
-    let straight_length = l * rv;
     let (n1, u1) = frame.b1.normals(b1);
     let (n2, u2) = frame.b2.normals(b2);
     let v1 = frame.b1.v;
@@ -372,7 +373,11 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 5], root
     let x = Unit::new_normalize(v1 * ca1 + n1 * sa1);
     // P1 = X0 + r1 [sin a1 v1 + (1 - cos a1) n1]; centre X0 + r1 n1.
     let p1 = x0 + (v1 * sa1 + n1 * (1.0 - ca1)) * r1;
-    let p2 = p1 + x.into_inner() * straight_length;
+    // P2 from the goal's side, Xf - r2 [sin a2 v2 - (1 - cos a2) n2], so that the final arc is
+    // exactly tangent where it starts; the closure residual then shows as the straight's tiny
+    // deviation from x over its whole length, not as a kink at P2.
+    let (sa2, ca2) = a2.sin_cos();
+    let p2 = xf - (frame.b2.v * sa2 - n2 * (1.0 - ca2)) * r2;
     let initial = Arc {
         center: x0 + n1 * r1,
         radius: r1,
@@ -398,9 +403,9 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 5], root
     CscPath {
         kind,
         initial,
-        straight: Straight { start: p1, end: p2, direction: x, length: straight_length },
+        straight: Straight { start: p1, end: p2, direction: x, length: (p2 - p1).norm() },
         final_arc,
-        length: initial.length + straight_length + final_arc.length,
+        length: initial.length + (p2 - p1).norm() + final_arc.length,
         verification: Verification::default(),
         residual: root.residual * rv,
         iterations: root.iterations,

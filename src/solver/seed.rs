@@ -388,6 +388,28 @@ pub(crate) fn seeds(
     SCRATCH.set(Scratch { merit, sampled, found });
 }
 
+/// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
+/// root is narrower than a grid cell (the goal is more than about 40 `r_v` away): there the grid's
+/// nearest cells are several degrees off a root that lies within `asin(4 r_v / |D|)` of `D`,
+/// while the map `x -> W(x)/|W(x)|` is a contraction and Newton from `D` converges.
+pub(crate) fn straight_line_seeds(frame: &Frame, opts: &SeedOptions, out: &mut [Vec<Seed>; 4]) {
+    let dist = frame.d.norm();
+    let spacing = PI / opts.polar_rows.max(2) as f64;
+    if (4.0 / dist).min(1.0).asin() >= spacing {
+        return;
+    }
+    let x = frame.d / dist;
+    let d1 = short_arc_from_tangent(&frame.b1, frame, &x).0;
+    let d2 = short_arc_from_tangent(&frame.b2, frame, &x).0;
+    for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
+        let (s1, s2) = TYPE_SIGN_VALUES[t];
+        let (a1, b1) = initial_arc_params(&frame.b1, frame, &x, *short1);
+        let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
+        let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
+        out[t].push(Seed { p: Params::new(a1, b1, a2, b2, l) });
+    }
+}
+
 /// Buffers of [`seeds`], kept per thread between plans.
 #[derive(Default)]
 struct Scratch {

@@ -155,6 +155,16 @@ async fn start_and_goal_closer_than_four_vertical_radii_are_infeasible_with_both
 }
 
 #[tokio::test]
+async fn a_goal_beyond_the_distance_limit_is_a_422_that_says_so() {
+    let far = 1.01e7 * 225.0 / (9.81 * 0.2002);
+    rejects(with(&["goal", "position"], json!([far, 0, 0])), "/goal/position", "exceeds").await;
+    // A distance that overflows to infinity is refused the same way, not planned.
+    let mut body = with(&["goal", "position"], json!([1e308, 0, 0]));
+    body["start"]["position"] = json!([-1e308, 0, 0]);
+    rejects(body, "/goal/position", "exceeds").await;
+}
+
+#[tokio::test]
 async fn several_bad_fields_are_all_reported() {
     let mut body = with(&["start", "direction"], json!([0, 0, 0]));
     body["vehicle"]["airspeed"] = json!(-1);

@@ -251,3 +251,24 @@ fn near_full_loop_final_arc_is_found() {
     assert!(csc4.final_arc.angle > TAU - 0.05, "{}", csc4.final_arc.angle);
     assert_agrees_with_dense_search(&p, &plan, "near full loop");
 }
+
+#[test]
+fn far_goals_find_every_type_up_to_the_distance_limit() {
+    // Up to MAX_DISTANCE_RATIO r_v, where the cone that can hold a root is far narrower than a
+    // grid cell and the straight-line seeds carry the search; every type exists and verifies.
+    let v = paper_vehicle();
+    let mut rng = Rng(9);
+    for ratio in [50.0, 1e3, 1e5, 9.9e6] {
+        for i in 0..10 {
+            let d = rng.unit() * ratio * v.vertical_radius();
+            let p = problem(Vector3::zeros(), rng.unit(), d, rng.unit(), v);
+            let plan = plan(&p);
+            assert_sane(&p, &plan, &format!("far case {i} at {ratio} r_v"));
+            for c in &plan.candidates {
+                let path = c.path().unwrap_or_else(|| panic!("far case {i} at {ratio} r_v: {:?}", c));
+                // The turns add at most two full loops and the detours they cause.
+                assert!(path.length - p.distance() < 4.0 * TAU * v.vertical_radius(), "{}", path.length);
+            }
+        }
+    }
+}
