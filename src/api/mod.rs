@@ -153,7 +153,7 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
         (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, or start and goal closer than 4 r_v (type /problems/infeasible-distance)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
