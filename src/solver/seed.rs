@@ -356,6 +356,17 @@ pub(crate) fn seeds(
             let m = merit[grid.index(j, k)][t];
             if f64::from(m) <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
                 found.push((m, j, k));
+                // At the pole x = v1 the initial arc has angle 0 and its plane angle has no effect,
+                // so Newton from there cannot turn the plane towards a root just off the pole. Seed
+                // the best cell of the first row too: it carries the plane of steepest descent.
+                if j == 0 && grid.rows.len() > 1 {
+                    let best = (0..grid.rows[1].width)
+                        .map(|kk| (merit[grid.index(1, kk)][t], kk))
+                        .min_by(|a, b| a.0.total_cmp(&b.0));
+                    if let Some((m1, kk)) = best.filter(|(m1, _)| m1.is_finite()) {
+                        found.push((m1.max(m), 1, kk));
+                    }
+                }
             }
         }
         found.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -272,3 +272,21 @@ fn far_goals_find_every_type_up_to_the_distance_limit() {
         }
     }
 }
+
+#[test]
+fn vertical_plane_configurations_agree_with_a_dense_search() {
+    // Everything in the plane y = 0. Roots just off the pole x = v1 (an initial arc of a few
+    // degrees) were missed while the pole cell alone seeded them: its plane angle is inert.
+    let mut rng = Rng(10);
+    for i in 0..150 {
+        let vehicle = rng.vehicle();
+        let angle = |rng: &mut Rng| rng.range(0.0, TAU);
+        let dir = |a: f64| Vector3::new(a.cos(), 0.0, a.sin());
+        let (a1, a2, ad) = (angle(&mut rng), angle(&mut rng), angle(&mut rng));
+        let d = dir(ad) * rng.range(4.05, 12.0) * vehicle.vertical_radius();
+        let p = problem(Vector3::zeros(), dir(a1), d, dir(a2), vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, &format!("vertical-plane case {i}"));
+        assert_agrees_with_dense_search(&p, &ours, &format!("vertical-plane case {i}"));
+    }
+}
