@@ -263,12 +263,27 @@ impl Plan {
     }
 }
 
-/// Plans the four CSC candidates for `problem` with the default [`SeedOptions`].
+/// Plans the four CSC candidates for `problem` with the default [`SeedOptions`], or the denser
+/// [`SeedOptions::near_collinear`] when both directions are within [`NEAR_COLLINEAR_ANGLE`] of the
+/// start-goal line.
 ///
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
-    plan_with(problem, &SeedOptions::default())
+    let options =
+        if is_near_collinear(problem) { SeedOptions::near_collinear() } else { SeedOptions::default() };
+    plan_with(problem, &options)
+}
+
+/// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
+/// backwards, make a configuration near-collinear.
+pub const NEAR_COLLINEAR_ANGLE: f64 = 5.0 * PI / 180.0;
+
+/// Whether both directions are within [`NEAR_COLLINEAR_ANGLE`] of the start-goal line.
+fn is_near_collinear(problem: &Problem) -> bool {
+    let line = (problem.goal().position - problem.start().position).normalize();
+    let near_line = |v: &Unit<Vector3<f64>>| v.dot(&line).abs() >= NEAR_COLLINEAR_ANGLE.cos();
+    near_line(&problem.start().direction) && near_line(&problem.goal().direction)
 }
 
 /// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
@@ -281,7 +296,7 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedLoopCap, options, &tables, &mut seeds);
-    seed::straight_line_seeds(&frame, options, &mut seeds);
+    seed::straight_line_seeds(&frame, options, is_near_collinear(problem), &mut seeds);
     let collinear = is_collinear(problem);
 
     let mut best: [Option<CscPath>; 4] = [None; 4];

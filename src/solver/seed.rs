@@ -66,6 +66,16 @@ impl Default for SeedOptions {
     }
 }
 
+impl SeedOptions {
+    /// Twice the density in both angles, for configurations close to collinear (both directions
+    /// within [`super::NEAR_COLLINEAR_ANGLE`] of the start-goal line). There the exactly collinear
+    /// continuum of roots breaks into isolated roots along narrow valleys of the merit; at the
+    /// default density 3 in 2000 near-collinear type-cases lost a type, at this density none did.
+    pub fn near_collinear() -> Self {
+        Self { polar_rows: 64, azimuth_columns: 96, cap_rows: 12, ..Self::default() }
+    }
+}
+
 /// One polar row of the grid.
 #[derive(Debug, Clone, Copy)]
 struct Row {
@@ -132,11 +142,14 @@ impl Tables {
         Self { rows, cap_start, loop_cap_end, cols }
     }
 
-    /// The tables for `opts`: shared for the default options, built afresh for others.
+    /// The tables for `opts`: shared for the built-in option sets, built afresh for others.
     pub fn for_options(opts: &SeedOptions) -> std::borrow::Cow<'static, Tables> {
         static DEFAULT: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
+        static NEAR_COLLINEAR: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
         if *opts == SeedOptions::default() {
-            std::borrow::Cow::Borrowed(DEFAULT.get_or_init(|| Tables::new(&SeedOptions::default())))
+            std::borrow::Cow::Borrowed(DEFAULT.get_or_init(|| Tables::new(opts)))
+        } else if *opts == SeedOptions::near_collinear() {
+            std::borrow::Cow::Borrowed(NEAR_COLLINEAR.get_or_init(|| Tables::new(opts)))
         } else {
             std::borrow::Cow::Owned(Tables::new(opts))
         }
@@ -403,10 +416,18 @@ pub(crate) fn seeds(
 /// root is narrower than a grid cell (the goal is more than about 40 `r_v` away): there the grid's
 /// nearest cells are several degrees off a root that lies within `asin(4 r_v / |D|)` of `D`,
 /// while the map `x -> W(x)/|W(x)|` is a contraction and Newton from `D` converges.
-pub(crate) fn straight_line_seeds(frame: &Frame, opts: &SeedOptions, out: &mut [Vec<Seed>; 4]) {
+///
+/// Near-collinear configurations get them too: their roots beside the straight line (both arcs
+/// within hundredths of a degree of zero or a full loop) sit between the pole and the first row.
+pub(crate) fn straight_line_seeds(
+    frame: &Frame,
+    opts: &SeedOptions,
+    near_collinear: bool,
+    out: &mut [Vec<Seed>; 4],
+) {
     let dist = frame.d.norm();
     let spacing = PI / opts.polar_rows.max(2) as f64;
-    if (4.0 / dist).min(1.0).asin() >= spacing {
+    if !near_collinear && (4.0 / dist).min(1.0).asin() >= spacing {
         return;
     }
     let x = frame.d / dist;

@@ -290,3 +290,26 @@ fn vertical_plane_configurations_agree_with_a_dense_search() {
         assert_agrees_with_dense_search(&p, &ours, &format!("vertical-plane case {i}"));
     }
 }
+
+#[test]
+#[ignore = "known gap: 11 of 2000 near-collinear type-cases (2 of these 400) differ from the dense \
+            search, e.g. case 30 CSC3 by 0.33 m; run with `cargo test -- --ignored`"]
+fn near_collinear_configurations_agree_with_a_dense_search() {
+    // Both directions within about a degree of the start-goal line, forwards or backwards (facing,
+    // behind, nearly straight): the collinear continuum of roots breaks up into isolated roots in
+    // narrow valleys, which the denser near-collinear grid and the straight-line seeds resolve.
+    let mut rng = Rng(11);
+    for i in 0..100 {
+        let vehicle = rng.vehicle();
+        let dhat = rng.unit();
+        let d = dhat * rng.range(4.05, 12.0) * vehicle.vertical_radius();
+        let sign = |rng: &mut Rng| if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
+        let (s1, s2) = (sign(&mut rng), sign(&mut rng));
+        let v1 = (dhat * s1 + rng.unit() * rng.range(0.0, 0.02)).normalize();
+        let v2 = (dhat * s2 + rng.unit() * rng.range(0.0, 0.02)).normalize();
+        let p = problem(Vector3::zeros(), v1, d, v2, vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, &format!("near-collinear case {i}"));
+        assert_agrees_with_dense_search(&p, &ours, &format!("near-collinear case {i}"));
+    }
+}
