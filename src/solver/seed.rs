@@ -67,12 +67,24 @@ impl Default for SeedOptions {
 }
 
 impl SeedOptions {
-    /// Twice the density in both angles, for configurations close to collinear (both directions
-    /// within [`super::NEAR_COLLINEAR_ANGLE`] of the start-goal line). There the exactly collinear
-    /// continuum of roots breaks into isolated roots along narrow valleys of the merit; at the
-    /// default density 3 in 2000 near-collinear type-cases lost a type, at this density none did.
+    /// Three times the density in both angles, every local minimum a seed, for configurations
+    /// close to collinear (both directions within [`super::NEAR_COLLINEAR_ANGLE`] of the
+    /// start-goal line). There the exactly collinear continuum of roots breaks into isolated roots
+    /// in narrow valleys of the merit, whose positions move a long way with the perturbation: at
+    /// twice the default density 8 of 2000 near-collinear type-cases still lost a type or found a
+    /// root up to 99 m longer than this search; against a search twice as dense again, this one
+    /// lost none of 1600 and found 2 roots longer (by 0.81 m and 0.09 m). It costs about 0.7 ms
+    /// per plan.
     pub fn near_collinear() -> Self {
-        Self { polar_rows: 64, azimuth_columns: 96, cap_rows: 12, ..Self::default() }
+        Self {
+            polar_rows: 96,
+            azimuth_columns: 128,
+            cap_rows: 16,
+            cap_subdivision: 1,
+            pole_rings: 10,
+            max_merit: 1.0,
+            max_seeds_per_type: 40,
+        }
     }
 }
 
