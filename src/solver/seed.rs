@@ -96,7 +96,7 @@ struct Row {
     ct: f64,
     /// Number of azimuth columns in this row.
     width: usize,
-    /// Index of this row's first column in [`Tables::cols`].
+    /// Index of this row's first cell in a row-major grid of all the rows.
     offset: usize,
 }
 
@@ -113,7 +113,7 @@ pub(crate) struct Tables {
     cap_start: usize,
     /// Index of the last row of the reversed problem's cap around its pole.
     loop_cap_end: usize,
-    /// `(b, sin b, cos b)` of every row's azimuth columns, row after row.
+    /// `(b, sin b, cos b)` of the azimuth columns, shared by every row (the pole uses column 0).
     cols: Vec<(f64, f64, f64)>,
 }
 
@@ -136,18 +136,20 @@ impl Tables {
         thetas.extend((1..=opts.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
         thetas.push(PI);
         let full = opts.azimuth_columns.max(3);
-        let mut rows = Vec::with_capacity(thetas.len());
-        let mut cols = Vec::new();
+        let mut rows: Vec<Row> = Vec::with_capacity(thetas.len());
         for theta in thetas {
             let (st, ct) = theta.sin_cos();
             let width = if theta == 0.0 { 1 } else { full };
-            rows.push(Row { theta, st, ct, width, offset: cols.len() });
-            cols.extend((0..width).map(|k| {
-                let b = TAU * k as f64 / width as f64;
+            let offset = rows.last().map_or(0, |r| r.offset + r.width);
+            rows.push(Row { theta, st, ct, width, offset });
+        }
+        let cols = (0..full)
+            .map(|k| {
+                let b = TAU * k as f64 / full as f64;
                 let (sb, cb) = b.sin_cos();
                 (b, sb, cb)
-            }));
-        }
+            })
+            .collect();
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
@@ -344,7 +346,7 @@ pub(crate) fn seeds(
         };
         for kk in range {
             let k = kk % cols;
-            let (n1, r1) = column(row.offset + k);
+            let (n1, r1) = column(k);
             let x = v1 * row.ct + n1 * row.st;
             let along_d = x.dot(&dhat);
             if along_d < cos_limit {
@@ -397,8 +399,8 @@ pub(crate) fn seeds(
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
             let row = rows[j];
-            let beta = tables.cols[row.offset + k].0;
-            let (n1, r1) = column(row.offset + k);
+            let beta = tables.cols[k].0;
+            let (n1, r1) = column(k);
             let x = v1 * row.ct + n1 * row.st;
             let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
             let (s1, s2) = TYPE_SIGN_VALUES[t];
