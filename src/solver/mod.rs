@@ -273,8 +273,11 @@ impl Plan {
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
-    let options =
-        if is_near_collinear(problem) { SeedOptions::near_collinear() } else { SeedOptions::default() };
+    let options = if off_line(problem) <= NEAR_COLLINEAR_ANGLE.sin() {
+        SeedOptions::near_collinear()
+    } else {
+        SeedOptions::default()
+    };
     plan_with(problem, &options)
 }
 
@@ -282,11 +285,12 @@ pub fn plan(problem: &Problem) -> Plan {
 /// backwards, make a configuration near-collinear.
 pub const NEAR_COLLINEAR_ANGLE: f64 = 5.0 * PI / 180.0;
 
-/// Whether both directions are within [`NEAR_COLLINEAR_ANGLE`] of the start-goal line.
-fn is_near_collinear(problem: &Problem) -> bool {
+/// The larger of the two directions' distances from the start-goal line, forwards or backwards,
+/// as the sine of the angle (`|v x line|`): 0 for a collinear configuration.
+fn off_line(problem: &Problem) -> f64 {
     let line = (problem.goal().position - problem.start().position).normalize();
-    let near_line = |v: &Unit<Vector3<f64>>| v.dot(&line).abs() >= NEAR_COLLINEAR_ANGLE.cos();
-    near_line(&problem.start().direction) && near_line(&problem.goal().direction)
+    let off = |v: &Unit<Vector3<f64>>| v.cross(&line).norm();
+    off(&problem.start().direction).max(off(&problem.goal().direction))
 }
 
 /// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
@@ -299,8 +303,10 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedLoopCap, options, &tables, &mut seeds);
-    seed::straight_line_seeds(&frame, options, is_near_collinear(problem), &mut seeds);
-    let collinear = is_collinear(problem);
+    let off_line = off_line(problem);
+    seed::straight_line_seeds(&frame, options, off_line <= NEAR_COLLINEAR_ANGLE.sin(), &mut seeds);
+    // Both directions along the line: the problem is symmetric under rotation about it.
+    let collinear = off_line < COLLINEAR_TOL;
 
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let mut failure: [Option<VerifyError>; 4] = Default::default();
@@ -345,15 +351,6 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
 
 /// Directions closer than this (norm of the cross product) to the start-goal line count as on it.
 pub const COLLINEAR_TOL: f64 = 1e-9;
-
-/// Whether both directions lie along the start-goal line, so that the problem is symmetric under
-/// rotation about that line.
-fn is_collinear(problem: &Problem) -> bool {
-    let line = (problem.goal().position - problem.start().position).normalize();
-    [problem.start().direction, problem.goal().direction]
-        .iter()
-        .all(|v| v.cross(&line).norm() < COLLINEAR_TOL)
-}
 
 /// Builds the explicit geometry of a root, once for each type it belongs to: a root whose arc turns
 /// by exactly `pi` is both short and long, and one whose arc turns by `0 (mod 2 pi)` is both a
@@ -418,12 +415,13 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root
         end: xf,
         length: r2 * a2,
     };
+    let straight_length = (p2 - p1).norm();
     CscPath {
         kind,
         initial,
-        straight: Straight { start: p1, end: p2, direction: x, length: (p2 - p1).norm() },
+        straight: Straight { start: p1, end: p2, direction: x, length: straight_length },
         final_arc,
-        length: initial.length + (p2 - p1).norm() + final_arc.length,
+        length: initial.length + straight_length + final_arc.length,
         verification: Verification::default(),
         residual: root.residual * rv,
         iterations: root.iterations,
