@@ -56,7 +56,15 @@ fn is_json(content_type: &str) -> bool {
 /// Whether a failure is the client's JSON (400) or its content (422) is decided by the whole body:
 /// `{} {}` fails as a `T` on its first value but is not JSON at all, while `[1, 2, 3, 4]` for a
 /// three-vector is valid JSON that serde_json reports as "trailing characters".
+///
+/// A valid body is parsed once, without path tracking (it doubles the cost of parsing); only a
+/// failing one is parsed again to locate the problem.
 pub fn parse<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    serde_json::from_slice(bytes).or_else(|_| parse_located(bytes))
+}
+
+/// [`parse`] with the location of the first problem; `Ok` only if the fast path was wrong to fail.
+fn parse_located<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let pointer = pointer(e.path());

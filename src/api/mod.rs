@@ -7,6 +7,7 @@
 pub mod dto;
 pub mod error;
 pub mod extract;
+pub mod json;
 pub mod response;
 pub mod validate;
 
@@ -160,13 +161,15 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
 async fn plan(
     State(state): State<Arc<AppState>>,
     JsonBody(req): JsonBody<PlanRequest>,
-) -> Result<Json<PlanResponse>, ApiError> {
+) -> Result<Response, ApiError> {
     let input = PlanInput::try_from(req)?;
     let plan = crate::solver::plan(&input.problem);
     if let Some(step) = input.sample_step {
         check_sample_count(&plan, step, state.max_samples)?;
     }
-    Ok(Json(response::plan_response(&input, &plan)))
+    // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
+    let body = response::plan_response(&input, &plan).to_json();
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 
 /// Refuses a `sample_step` that would put more than `limit` samples in the response.

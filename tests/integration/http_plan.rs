@@ -283,6 +283,34 @@ async fn every_reference_case_through_the_api_matches_the_oracle() {
     assert!(mismatches.is_empty(), "{} mismatches:\n{}", mismatches.len(), mismatches.join("\n"));
 }
 
+/// The handler writes its body with `PlanResponse::to_json`, not serde; over every reference case,
+/// with and without samples, that is byte for byte what serde_json makes of the same DTO.
+#[test]
+fn the_direct_response_writer_matches_serde_on_every_reference_case() {
+    use csc3d::api::{dto::PlanRequest, extract::parse, response::plan_response, validate::PlanInput};
+    for (n, case) in reference_cases().iter().enumerate() {
+        let (s, g, v) = (case.problem.start(), case.problem.goal(), case.problem.vehicle());
+        let mut req = json!({
+            "start": {"position": s.position.as_slice(), "direction": s.direction.as_slice()},
+            "goal": {"position": g.position.as_slice(), "direction": g.direction.as_slice()},
+            "vehicle": {"horizontal_turn_radius": v.horizontal_radius(), "vertical_turn_radius": v.vertical_radius()},
+        });
+        if n % 2 == 1 {
+            req["sample_step"] = json!(37.5);
+        }
+        let input = PlanInput::try_from(parse::<PlanRequest>(req.to_string().as_bytes()).unwrap()).unwrap();
+        let response = plan_response(&input, &csc3d::solver::plan(&input.problem));
+        let (ours, serde) = (response.to_json(), serde_json::to_vec(&response).unwrap());
+        assert!(
+            ours == serde,
+            "{}: the direct writer differs from serde_json\n ours: {}\nserde: {}",
+            case.name,
+            String::from_utf8_lossy(&ours),
+            String::from_utf8_lossy(&serde)
+        );
+    }
+}
+
 /// Every field README.md shows (except its `"...": "..."` elisions) equals the live response.
 fn assert_subset(shown: &Value, actual: &Value, at: &str) {
     match (shown, actual) {

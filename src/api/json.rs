@@ -1,0 +1,311 @@
+//! The `/v1/plan` response body, written directly.
+//!
+//! The response is about 150 numbers under about 150 fixed keys. Through serde, every key goes
+//! through the string escaper and every piece is a separate small write; that cost about two thirds
+//! as much as solving (73 000 instructions per response, against 114 000 for the solver, measured
+//! with `examples/request_profile.rs` under callgrind). This writer copies the keys as literals
+//! and formats the numbers with the same formatter as serde_json (`zmij`), so its output is the
+//! same bytes as `serde_json::to_vec` of the DTOs, which stay the schema's source and derive
+//! `Serialize`; the tests compare the two byte for byte.
+
+use super::dto::{
+    ArcDto, ArcKindDto, CandidateDto, CandidateId, PlanResponse, SampleDto, StraightDto, TurnRadiusDto, Vec3,
+    VerificationDto,
+};
+
+/// A JSON text being written into a byte buffer.
+struct Out(Vec<u8>);
+
+impl Out {
+    #[inline]
+    fn raw(&mut self, s: &str) {
+        self.0.extend_from_slice(s.as_bytes());
+    }
+
+    /// As serde_json: the shortest representation that reads back exactly; `null` if not finite.
+    #[inline]
+    fn number(&mut self, v: f64) {
+        if v.is_finite() {
+            self.raw(zmij::Buffer::new().format_finite(v));
+        } else {
+            self.raw("null");
+        }
+    }
+
+    #[inline]
+    fn vec3(&mut self, v: &Vec3) {
+        self.raw("[");
+        self.number(v.0[0]);
+        self.raw(",");
+        self.number(v.0[1]);
+        self.raw(",");
+        self.number(v.0[2]);
+        self.raw("]");
+    }
+
+    /// A string of unknown content, escaped by serde_json itself.
+    fn string(&mut self, s: &str) {
+        serde_json::to_writer(&mut self.0, s).expect("writing to a Vec cannot fail");
+    }
+}
+
+impl PlanResponse {
+    /// The JSON text of this response: the same bytes as `serde_json::to_vec(self)`, written
+    /// without serde's per-key escaping.
+    pub fn to_json(&self) -> Vec<u8> {
+        let samples: usize = self.candidates.iter().filter_map(|c| c.samples.as_ref().map(Vec::len)).sum();
+        let mut out = Out(Vec::with_capacity(6 * 1024 + samples * 200));
+        out.raw("{\"optimal\":");
+        match self.optimal {
+            Some(id) => candidate_id(&mut out, id),
+            None => out.raw("null"),
+        }
+        out.raw(",\"distance\":");
+        out.number(self.distance);
+        out.raw(",\"min_distance\":");
+        out.number(self.min_distance);
+        out.raw(",\"turn_radius\":");
+        turn_radius(&mut out, &self.turn_radius);
+        out.raw(",\"candidates\":[");
+        for (i, c) in self.candidates.iter().enumerate() {
+            if i > 0 {
+                out.raw(",");
+            }
+            candidate(&mut out, c);
+        }
+        out.raw("]}");
+        out.0
+    }
+}
+
+fn candidate_id(out: &mut Out, id: CandidateId) {
+    out.raw(match id {
+        CandidateId::Csc1 => "\"CSC1\"",
+        CandidateId::Csc2 => "\"CSC2\"",
+        CandidateId::Csc3 => "\"CSC3\"",
+        CandidateId::Csc4 => "\"CSC4\"",
+    });
+}
+
+fn arc_kind(out: &mut Out, kind: ArcKindDto) {
+    out.raw(match kind {
+        ArcKindDto::Short => "\"short\"",
+        ArcKindDto::Long => "\"long\"",
+    });
+}
+
+fn turn_radius(out: &mut Out, r: &TurnRadiusDto) {
+    out.raw("{\"horizontal\":");
+    out.number(r.horizontal);
+    out.raw(",\"vertical\":");
+    out.number(r.vertical);
+    out.raw("}");
+}
+
+/// Fields in declaration order; `None` fields are left out, as `skip_serializing_if` does.
+fn candidate(out: &mut Out, c: &CandidateDto) {
+    out.raw("{\"id\":");
+    candidate_id(out, c.id);
+    out.raw(",\"initial_arc\":");
+    arc_kind(out, c.initial_arc);
+    out.raw(",\"final_arc\":");
+    arc_kind(out, c.final_arc);
+    out.raw(if c.found { ",\"found\":true" } else { ",\"found\":false" });
+    if let Some(length) = c.length {
+        out.raw(",\"length\":");
+        out.number(length);
+    }
+    if let Some(a) = &c.initial_turn {
+        out.raw(",\"initial_turn\":");
+        arc(out, a);
+    }
+    if let Some(s) = &c.straight {
+        out.raw(",\"straight\":");
+        straight(out, s);
+    }
+    if let Some(a) = &c.final_turn {
+        out.raw(",\"final_turn\":");
+        arc(out, a);
+    }
+    if let Some(samples) = &c.samples {
+        out.raw(",\"samples\":[");
+        for (i, s) in samples.iter().enumerate() {
+            if i > 0 {
+                out.raw(",");
+            }
+            sample(out, s);
+        }
+        out.raw("]");
+    }
+    if let Some(v) = &c.verification {
+        out.raw(",\"verification\":");
+        verification(out, v);
+    }
+    if let Some(reason) = &c.reason {
+        out.raw(",\"reason\":");
+        out.string(reason);
+    }
+    out.raw("}");
+}
+
+fn arc(out: &mut Out, a: &ArcDto) {
+    out.raw("{\"center\":");
+    out.vec3(&a.center);
+    out.raw(",\"radius\":");
+    out.number(a.radius);
+    out.raw(",\"axis\":");
+    out.vec3(&a.axis);
+    out.raw(",\"angle\":");
+    out.number(a.angle);
+    out.raw(",\"inclination\":");
+    out.number(a.inclination);
+    out.raw(",\"start\":");
+    out.vec3(&a.start);
+    out.raw(",\"end\":");
+    out.vec3(&a.end);
+    out.raw(",\"length\":");
+    out.number(a.length);
+    out.raw("}");
+}
+
+fn straight(out: &mut Out, s: &StraightDto) {
+    out.raw("{\"start\":");
+    out.vec3(&s.start);
+    out.raw(",\"end\":");
+    out.vec3(&s.end);
+    out.raw(",\"direction\":");
+    out.vec3(&s.direction);
+    out.raw(",\"length\":");
+    out.number(s.length);
+    out.raw("}");
+}
+
+fn sample(out: &mut Out, s: &SampleDto) {
+    out.raw("{\"s\":");
+    out.number(s.s);
+    out.raw(",\"position\":");
+    out.vec3(&s.position);
+    out.raw(",\"direction\":");
+    out.vec3(&s.direction);
+    out.raw("}");
+}
+
+fn verification(out: &mut Out, v: &VerificationDto) {
+    out.raw("{\"position_error\":");
+    out.number(v.position_error);
+    out.raw(",\"direction_error\":");
+    out.number(v.direction_error);
+    out.raw(",\"radius_error\":");
+    out.number(v.radius_error);
+    out.raw("}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arc_dto(seed: f64) -> ArcDto {
+        ArcDto {
+            center: Vec3([seed, -seed * 1e-300, 1.0 / 3.0]),
+            radius: 114.56429216,
+            axis: Vec3([0.0, -0.0, 1.0]),
+            angle: std::f64::consts::TAU,
+            inclination: 1e21,
+            start: Vec3([1e-7, 123456789.0, -5e-324]),
+            end: Vec3([f64::MAX, f64::MIN_POSITIVE, 0.1 + 0.2]),
+            length: 2.5,
+        }
+    }
+
+    fn found(id: CandidateId, samples: Option<Vec<SampleDto>>) -> CandidateDto {
+        CandidateDto {
+            id,
+            initial_arc: ArcKindDto::Short,
+            final_arc: ArcKindDto::Long,
+            found: true,
+            length: Some(742.1491),
+            initial_turn: Some(arc_dto(1.5)),
+            straight: Some(StraightDto {
+                start: Vec3([1.0, 2.0, 3.0]),
+                end: Vec3([-1.0, 1e100, 7.25]),
+                direction: Vec3([0.6, 0.8, 0.0]),
+                length: 0.0,
+            }),
+            final_turn: Some(arc_dto(-2.0)),
+            samples,
+            verification: Some(VerificationDto {
+                position_error: 1.1368683772161603e-13,
+                direction_error: 0.0,
+                radius_error: 2.842170943040401e-14,
+            }),
+            reason: None,
+        }
+    }
+
+    fn not_found(id: CandidateId, reason: &str) -> CandidateDto {
+        CandidateDto {
+            id,
+            initial_arc: ArcKindDto::Long,
+            final_arc: ArcKindDto::Short,
+            found: false,
+            length: None,
+            initial_turn: None,
+            straight: None,
+            final_turn: None,
+            samples: None,
+            verification: None,
+            reason: Some(reason.into()),
+        }
+    }
+
+    fn assert_same_as_serde(response: &PlanResponse, what: &str) {
+        let ours = response.to_json();
+        let serde = serde_json::to_vec(response).unwrap();
+        assert!(
+            ours == serde,
+            "{what}: the direct writer differs from serde_json\n ours: {}\nserde: {}",
+            String::from_utf8_lossy(&ours),
+            String::from_utf8_lossy(&serde)
+        );
+    }
+
+    #[test]
+    fn every_field_and_option_is_written_as_serde_writes_it() {
+        let samples = (0..3)
+            .map(|i| SampleDto {
+                s: f64::from(i) * 0.1,
+                position: Vec3([f64::from(i), 1e-9, -1e9]),
+                direction: Vec3([1.0, 0.0, -0.0]),
+            })
+            .collect();
+        let response = PlanResponse {
+            optimal: Some(CandidateId::Csc3),
+            distance: 787.4007874011811,
+            min_distance: 458.2571686,
+            turn_radius: TurnRadiusDto { horizontal: 34.3, vertical: 114.56429216 },
+            candidates: vec![
+                found(CandidateId::Csc1, Some(samples)),
+                found(CandidateId::Csc2, Some(Vec::new())),
+                not_found(CandidateId::Csc3, "no \"root\" \\ found\n\t\u{1} \u{e9}\u{1F6E9}"),
+                found(CandidateId::Csc4, None),
+            ],
+        };
+        assert_same_as_serde(&response, "all options");
+    }
+
+    #[test]
+    fn nothing_found_and_non_finite_numbers_are_written_as_serde_writes_them() {
+        let response = PlanResponse {
+            optimal: None,
+            distance: f64::NAN,
+            min_distance: f64::INFINITY,
+            turn_radius: TurnRadiusDto { horizontal: f64::NEG_INFINITY, vertical: 1.0 },
+            candidates: [CandidateId::Csc1, CandidateId::Csc2, CandidateId::Csc3, CandidateId::Csc4]
+                .into_iter()
+                .map(|id| not_found(id, ""))
+                .collect(),
+        };
+        assert_same_as_serde(&response, "nothing found");
+        assert_same_as_serde(&PlanResponse { candidates: Vec::new(), ..response }, "no candidates");
+    }
+}
