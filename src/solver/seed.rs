@@ -94,6 +94,8 @@ struct Row {
     theta: f64,
     st: f64,
     ct: f64,
+    /// `sin(theta / 2)`: the initial chord is `2 r sin(theta / 2)`.
+    half_sin: f64,
     /// Number of azimuth columns in this row.
     width: usize,
     /// Index of this row's first cell in a row-major grid of all the rows.
@@ -141,7 +143,7 @@ impl Tables {
             let (st, ct) = theta.sin_cos();
             let width = if theta == 0.0 { 1 } else { full };
             let offset = rows.last().map_or(0, |r| r.offset + r.width);
-            rows.push(Row { theta, st, ct, width, offset });
+            rows.push(Row { theta, st, ct, half_sin: (0.5 * theta).sin(), width, offset });
         }
         let cols = (0..full)
             .map(|k| {
@@ -301,19 +303,24 @@ pub(crate) fn seeds(
     let hi = (lo..=last_row).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
     let grid = Grid { rows: &rows[..=hi], lo };
 
-    // n(b) = cos b e1 + sin b e2, u(b) = v x n(b) = cos b e2 - sin b e1, and the radius of that plane.
-    let column = |c: usize| {
+    // n(b) = cos b e1 + sin b e2, and the radius of the plane with normal u(b) = v x n(b) =
+    // cos b e2 - sin b e1 (needed only for cells that pass the cone bounds).
+    let normal = |c: usize| {
         let (_, sb, cb) = tables.cols[c];
-        let (n, u) = (e1 * cb + e2 * sb, e2 * cb - e1 * sb);
-        (n, frame.vehicle.radius(sin_inclination(&u)))
+        e1 * cb + e2 * sb
     };
+    let radius = |c: usize| {
+        let (_, sb, cb) = tables.cols[c];
+        frame.vehicle.radius(sin_inclination(&(e2 * cb - e1 * sb)))
+    };
+    let column = |c: usize| (normal(c), radius(c));
     // Within a row, x . D = A + B cos(b - phi): the sampled columns are one arc of azimuths.
     let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
     let phi = de2.atan2(de1).rem_euclid(TAU);
     let spread = de1.hypot(de2);
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
-    let Scratch { mut merit, mut sampled, mut found } = SCRATCH.take();
+    let Scratch { mut merit, mut sampled, mut minima, mut found } = SCRATCH.take();
     merit.clear();
     merit.resize(grid.cells(), [f32::INFINITY; 4]);
     sampled.clear();
@@ -324,8 +331,17 @@ pub(crate) fn seeds(
         let cols = row.width;
         // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
         // across half a cell.
-        let chord1 = 2.0 * (0.5 * row.theta).sin() + margin;
-        let q = (cos_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
+        let chord1 = 2.0 * row.half_sin + margin;
+        // Every cell of this row is also skipped by the per-cell bound below when x . D is under
+        // its value for the largest final chord (2 r_v, slightly widened for rounding), so the
+        // row's columns can be limited by that as well: the same cells are sampled, fewer visited.
+        let widest = (chord1 + 2.0 * (1.0 + 1e-12) + margin) / dist;
+        let row_limit = if widest < 1.0 {
+            cos_limit.max((1.0 - widest * widest).sqrt() * cos_margin - widest * sin_margin - 1e-9)
+        } else {
+            cos_limit
+        };
+        let q = (row_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
         let range = if cols == 1 || q <= -1.0 || !q.is_finite() {
             0..cols
         } else if q > 1.0 {
@@ -339,14 +355,15 @@ pub(crate) fn seeds(
             if last - first + 1 >= cols as i64 {
                 0..cols
             } else {
-                // Shift into non-negative indices; `% cols` below wraps them.
+                // Shift into non-negative indices; the loop below wraps them.
                 let start = first.rem_euclid(cols as i64) as usize;
                 start..start + (last - first + 1) as usize
             }
         };
         for kk in range {
-            let k = kk % cols;
-            let (n1, r1) = column(k);
+            // kk < 2 cols: the range starts within the row and is shorter than it.
+            let k = if kk >= cols { kk - cols } else { kk };
+            let n1 = normal(k);
             let x = v1 * row.ct + n1 * row.st;
             let along_d = x.dot(&dhat);
             if along_d < cos_limit {
@@ -359,8 +376,9 @@ pub(crate) fn seeds(
             if bound < 1.0 && along_d < (1.0 - bound * bound).sqrt() * cos_margin - bound * sin_margin {
                 continue;
             }
-            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-            let cell = &mut merit[grid.index(j, k)];
+            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, radius(k));
+            let index = grid.index(j, k);
+            let cell = &mut merit[index];
             for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
                 let w = frame.d - d1 * *s1 - d2 * *s2;
                 let along = w.dot(&x);
@@ -368,10 +386,16 @@ pub(crate) fn seeds(
                 cell[t] =
                     if along > 0.0 { (1.0 - along * along / w.norm_squared()) as f32 } else { f32::INFINITY };
             }
-            sampled.push((j, k));
+            sampled.push((j, k, index));
         }
     }
 
+    // Which types each sampled cell is a local minimum of, as bits.
+    minima.clear();
+    minima.extend(sampled.iter().map(|&(j, k, index)| {
+        let minimum = grid.local_minima(&merit, j, k, index);
+        (0..4).filter(|&t| minimum[t]).fold(0u8, |bits, t| bits | 1 << t)
+    }));
     for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
         // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the forward
         // chart seeds it. Only near-full loops (long, here the reversed initial arc) need this cap.
@@ -379,9 +403,9 @@ pub(crate) fn seeds(
             continue;
         }
         found.clear();
-        for &(j, k) in &sampled {
-            let m = merit[grid.index(j, k)][t];
-            if f64::from(m) <= opts.max_merit && grid.is_local_minimum(&merit, t, j, k) {
+        for (&(j, k, index), &bits) in sampled.iter().zip(&minima) {
+            let m = merit[index][t];
+            if bits & 1 << t != 0 && f64::from(m) <= opts.max_merit {
                 found.push((m, j, k));
                 // At the pole x = v1 the initial arc has angle 0 and its plane angle has no effect,
                 // so Newton from there cannot turn the plane towards a root just off the pole. Seed
@@ -396,7 +420,8 @@ pub(crate) fn seeds(
                 }
             }
         }
-        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Ties in merit go to the earlier cell, whatever order the cells were visited in.
+        found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
         for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
             let row = rows[j];
             let beta = tables.cols[k].0;
@@ -423,7 +448,7 @@ pub(crate) fn seeds(
             out[target].push(Seed { p });
         }
     }
-    SCRATCH.set(Scratch { merit, sampled, found });
+    SCRATCH.set(Scratch { merit, sampled, minima, found });
 }
 
 /// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
@@ -460,7 +485,10 @@ pub(crate) fn straight_line_seeds(
 #[derive(Default)]
 struct Scratch {
     merit: Vec<[f32; 4]>,
-    sampled: Vec<(usize, usize)>,
+    /// `(row, column, index in the grid)` of every sampled cell.
+    sampled: Vec<(usize, usize, usize)>,
+    /// Bit `t` set where the sampled cell is a local minimum of type `t`.
+    minima: Vec<u8>,
     found: Vec<(f32, usize, usize)>,
 }
 
@@ -486,39 +514,56 @@ impl Grid<'_> {
         self.rows[j].offset - self.rows[self.lo].offset + k
     }
 
-    /// Whether cell `(j, k)` of type `t` is no worse than every sampled neighbour (the azimuth wraps
-    /// around; the pole is adjacent to every cell of row 1). Ties go to the earlier cell, so a flat
-    /// plateau yields one seed rather than many.
-    fn is_local_minimum(&self, merit: &[[f32; 4]], t: usize, j: usize, k: usize) -> bool {
-        let m = merit[self.index(j, k)][t];
-        // A neighbour beats (j, k) if it is smaller, or equal and earlier.
-        let beats = |jj: usize, kk: usize| {
-            let other = merit[self.index(jj, kk)][t];
-            other < m || (other == m && (jj, kk) < (j, k))
+    /// For each of the four types, whether cell `(j, k)` (at `index`) is no worse than every
+    /// sampled neighbour (the azimuth wraps around; the pole is adjacent to every cell of row 1).
+    /// Ties go to the earlier cell, so a flat plateau yields one seed rather than many. The four
+    /// types are compared side by side, which the compiler turns into vector instructions.
+    ///
+    /// Every row but the pole (row 0, one cell, just before row 1) has the same width, so the
+    /// neighbours in the rows above and below are one width away.
+    fn local_minima(&self, merit: &[[f32; 4]], j: usize, k: usize, index: usize) -> [bool; 4] {
+        let m = merit[index];
+        let mut minimum = [true; 4];
+        // A neighbour beats (j, k) if it is smaller, or equal and earlier in row-major order.
+        let mut compare = |i: usize, earlier: bool| {
+            let other = merit[i];
+            for t in 0..4 {
+                minimum[t] &= !((other[t] < m[t]) | ((other[t] == m[t]) & earlier));
+            }
         };
         let hi = self.rows.len() - 1;
         if j == 0 {
-            return j + 1 > hi || !(0..self.rows[1].width).any(|kk| beats(1, kk));
+            if hi >= 1 {
+                for kk in 0..self.rows[1].width {
+                    compare(self.index(1, kk), false);
+                }
+            }
+            return minimum;
         }
         let cols = self.rows[j].width;
+        let row_start = index - k;
         let left = if k == 0 { cols - 1 } else { k - 1 };
         let right = if k + 1 == cols { 0 } else { k + 1 };
-        if beats(j, left) || beats(j, right) {
-            return false;
-        }
-        for jj in [j - 1, j + 1] {
-            if jj < self.lo || jj > hi {
-                continue;
-            }
-            if jj == 0 {
-                if beats(0, 0) {
-                    return false;
+        compare(row_start + left, left < k);
+        compare(row_start + right, right < k);
+        if j > self.lo {
+            if j == 1 {
+                // The pole cell, just before row 1.
+                compare(row_start - 1, true);
+            } else {
+                let up = row_start - cols;
+                for kk in [left, k, right] {
+                    compare(up + kk, true);
                 }
-            } else if beats(jj, left) || beats(jj, k) || beats(jj, right) {
-                return false;
             }
         }
-        true
+        if j < hi {
+            let down = row_start + cols;
+            for kk in [left, k, right] {
+                compare(down + kk, false);
+            }
+        }
+        minimum
     }
 }
 
