@@ -17,7 +17,9 @@
 //! radius law of its own plane, whose unit normal (the rotation axis) is `u = v x n`.
 //! Everything in this module works in a frame centred on `X0` with lengths in units of `r_v`.
 
-use nalgebra::{Matrix5, SMatrix, Unit, Vector3, Vector5, Vector6};
+#[cfg(test)]
+use nalgebra::SMatrix;
+use nalgebra::{Matrix5, Unit, Vector3, Vector5, Vector6};
 
 use crate::model::{Problem, Vehicle};
 
@@ -49,7 +51,7 @@ impl ArcBasis {
     /// In-plane normal `n(b)` and plane normal `u(b) = v x n(b)`.
     #[inline]
     pub fn normals(&self, b: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let (sb, cb) = b.sin_cos();
+        let (sb, cb) = libm::sincos(b);
         (self.e1 * cb + self.e2 * sb, self.e2 * cb - self.e1 * sb)
     }
 
@@ -157,56 +159,97 @@ fn arc_state(basis: &ArcBasis, vehicle: &ScaledVehicle, a: f64, b: f64) -> ArcSt
     // the radius law has a kink; the zero subgradient is the right one-sided choice there because
     // the radius is minimal.
     let ds_db = if s > 1e-300 { -(u.x * n.x + u.y * n.y) / s } else { 0.0 };
-    let (sa, ca) = a.sin_cos();
+    let (sa, ca) = libm::sincos(a);
     ArcState { n, u, r, dr_db: dr_ds * ds_db, sa, ca }
+}
+
+/// Both arcs at given unknowns: everything the residual and the Jacobian are made of.
+struct Evaluation {
+    s1: ArcState,
+    s2: ArcState,
+    x1: Vector3<f64>,
+    chord1: Vector3<f64>,
+    x2: Vector3<f64>,
+    chord2: Vector3<f64>,
+    l: f64,
+    residual: Vector6<f64>,
+}
+
+impl Evaluation {
+    fn new(frame: &Frame, p: &Params) -> Self {
+        let v1 = frame.b1.v;
+        let v2 = frame.b2.v;
+        let s1 = arc_state(&frame.b1, &frame.vehicle, p[0], p[1]);
+        let s2 = arc_state(&frame.b2, &frame.vehicle, p[2], p[3]);
+        let l = p[4];
+        // x1 = cos a1 v1 + sin a1 n1 ; d1 = r1 [sin a1 v1 + (1 - cos a1) n1]
+        let x1 = v1 * s1.ca + s1.n * s1.sa;
+        let chord1 = v1 * s1.sa + s1.n * (1.0 - s1.ca);
+        // x2 = cos a2 v2 - sin a2 n2 ; e2 = r2 [sin a2 v2 - (1 - cos a2) n2]
+        let x2 = v2 * s2.ca - s2.n * s2.sa;
+        let chord2 = v2 * s2.sa - s2.n * (1.0 - s2.ca);
+        // d1 + L x1 + e2 - D = 0 ; x1 - x2 = 0
+        let close = chord1 * s1.r + x1 * l + chord2 * s2.r - frame.d;
+        let tangent = x1 - x2;
+        let residual = Vector6::new(close.x, close.y, close.z, tangent.x, tangent.y, tangent.z);
+        Self { s1, s2, x1, chord1, x2, chord2, l, residual }
+    }
+
+    /// The Jacobian's columns `(position rows, tangent rows)`, one per unknown.
+    fn jacobian(&self, frame: &Frame) -> [(Vector3<f64>, Vector3<f64>); 5] {
+        let (v1, v2) = (frame.b1.v, frame.b2.v);
+        let Self { s1, s2, x1, chord1, x2, chord2, l, .. } = self;
+        let l = *l;
+        let dx1_da1 = s1.n * s1.ca - v1 * s1.sa;
+        let dx1_db1 = s1.u * s1.sa;
+        let dx2_da2 = -(v2 * s2.sa + s2.n * s2.ca);
+        let dx2_db2 = -(s2.u * s2.sa);
+        [
+            (x1 * s1.r + dx1_da1 * l, dx1_da1),
+            (chord1 * s1.dr_db + s1.u * (s1.r * (1.0 - s1.ca)) + dx1_db1 * l, dx1_db1),
+            (x2 * s2.r, -dx2_da2),
+            (chord2 * s2.dr_db - s2.u * (s2.r * (1.0 - s2.ca)), -dx2_db2),
+            (*x1, Vector3::zeros()),
+        ]
+    }
 }
 
 /// Residual of the closure equations at `p`.
 #[cfg(test)]
 fn residual(frame: &Frame, p: &Params) -> Vector6<f64> {
-    evaluate(frame, p, false).0
+    Evaluation::new(frame, p).residual
 }
 
-/// Residual and (optionally) Jacobian at `p`.
-fn evaluate(frame: &Frame, p: &Params, with_jacobian: bool) -> (Vector6<f64>, SMatrix<f64, 6, 5>) {
-    let (v1, v2) = (frame.b1.v, frame.b2.v);
-    let s1 = arc_state(&frame.b1, &frame.vehicle, p[0], p[1]);
-    let s2 = arc_state(&frame.b2, &frame.vehicle, p[2], p[3]);
-    let l = p[4];
-    let omc1 = 1.0 - s1.ca;
-    let omc2 = 1.0 - s2.ca;
-
-    // x1 = cos a1 v1 + sin a1 n1 ; d1 = r1 [sin a1 v1 + (1 - cos a1) n1]
-    let x1 = v1 * s1.ca + s1.n * s1.sa;
-    let chord1 = v1 * s1.sa + s1.n * omc1;
-    // x2 = cos a2 v2 - sin a2 n2 ; e2 = r2 [sin a2 v2 - (1 - cos a2) n2]
-    let x2 = v2 * s2.ca - s2.n * s2.sa;
-    let chord2 = v2 * s2.sa - s2.n * omc2;
-
-    // d1 + L x1 + e2 - D = 0 ; x1 - x2 = 0
-    let close = chord1 * s1.r + x1 * l + chord2 * s2.r - frame.d;
-    let tangent = x1 - x2;
-    let res = Vector6::new(close.x, close.y, close.z, tangent.x, tangent.y, tangent.z);
-
+/// The Jacobian at `p` as a matrix.
+#[cfg(test)]
+fn jacobian(frame: &Frame, p: &Params) -> SMatrix<f64, 6, 5> {
     let mut jac = SMatrix::<f64, 6, 5>::zeros();
-    if with_jacobian {
-        let dx1_da1 = s1.n * s1.ca - v1 * s1.sa;
-        let dx1_db1 = s1.u * s1.sa;
-        let dx2_da2 = -(v2 * s2.sa + s2.n * s2.ca);
-        let dx2_db2 = -(s2.u * s2.sa);
-        let columns: [(Vector3<f64>, Vector3<f64>); 5] = [
-            (x1 * s1.r + dx1_da1 * l, dx1_da1),
-            (chord1 * s1.dr_db + s1.u * (s1.r * omc1) + dx1_db1 * l, dx1_db1),
-            (x2 * s2.r, -dx2_da2),
-            (chord2 * s2.dr_db - s2.u * (s2.r * omc2), -dx2_db2),
-            (x1, Vector3::zeros()),
-        ];
-        for (j, (top, bottom)) in columns.iter().enumerate() {
-            jac.fixed_view_mut::<3, 1>(0, j).copy_from(top);
-            jac.fixed_view_mut::<3, 1>(3, j).copy_from(bottom);
+    for (j, (top, bottom)) in Evaluation::new(frame, p).jacobian(frame).iter().enumerate() {
+        jac.fixed_view_mut::<3, 1>(0, j).copy_from(top);
+        jac.fixed_view_mut::<3, 1>(3, j).copy_from(bottom);
+    }
+    jac
+}
+
+/// `J^T J` and `J^T r` of the Jacobian columns `jac` (held unknowns zeroed) and residual `r`.
+fn normal_equations(
+    jac: &[(Vector3<f64>, Vector3<f64>); 5],
+    r: &Vector6<f64>,
+) -> (Matrix5<f64>, Vector5<f64>) {
+    let (r_top, r_bottom) = (Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
+    let mut normal = Matrix5::zeros();
+    let mut gradient = Vector5::zeros();
+    for i in 0..5 {
+        let (ti, bi) = &jac[i];
+        gradient[i] = ti.dot(&r_top) + bi.dot(&r_bottom);
+        for j in i..5 {
+            let (tj, bj) = &jac[j];
+            let v = ti.dot(tj) + bi.dot(bj);
+            normal[(i, j)] = v;
+            normal[(j, i)] = v;
         }
     }
-    (res, jac)
+    (normal, gradient)
 }
 
 /// A converged solution of the closure equations.
@@ -230,25 +273,30 @@ pub(crate) fn polish(frame: &Frame, p: Params) -> Option<Root> {
 /// [`polish`] with the unknowns where `free` is false held at their seed values (used to keep both
 /// arcs in one chosen plane).
 pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Option<Root> {
-    let evaluate = |p: &Params| {
-        let (res, mut jac) = evaluate(frame, p, true);
-        for (j, keep) in free.iter().enumerate() {
+    let jacobian = |e: &Evaluation| {
+        let mut jac = e.jacobian(frame);
+        for (column, keep) in jac.iter_mut().zip(free) {
             if !keep {
-                jac.column_mut(j).fill(0.0);
+                *column = (Vector3::zeros(), Vector3::zeros());
             }
         }
-        (res, jac)
+        jac
     };
-    let (mut res, mut jac) = evaluate(&p);
+    let root = |p: Params, res: &Vector6<f64>, iterations: usize| Root {
+        p,
+        residual: res.fixed_rows::<3>(0).amax(),
+        iterations,
+    };
+    let first = Evaluation::new(frame, &p);
+    let mut res = first.residual;
+    if frame.converged(&res) {
+        return Some(root(p, &res, 0));
+    }
+    let mut jac = jacobian(&first);
     let mut cost = res.norm_squared();
     let mut lambda = 1e-6;
     for iteration in 0..MAX_ITERATIONS {
-        if frame.converged(&res) {
-            return Some(Root { p, residual: res.fixed_rows::<3>(0).amax(), iterations: iteration });
-        }
-        let jt = jac.transpose();
-        let normal: Matrix5<f64> = jt * jac;
-        let gradient = jt * res;
+        let (normal, gradient) = normal_equations(&jac, &res);
         let mut improved = false;
         for _ in 0..12 {
             let mut damped = normal;
@@ -261,12 +309,16 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
             };
             let step = chol.solve(&(-gradient));
             let trial = p + step;
-            let (trial_res, trial_jac) = evaluate(&trial);
-            let trial_cost = trial_res.norm_squared();
+            // The Jacobian is only needed where a trial is accepted and has not converged.
+            let evaluation = Evaluation::new(frame, &trial);
+            let trial_cost = evaluation.residual.norm_squared();
             if trial_cost.is_finite() && trial_cost < cost {
                 p = trial;
-                res = trial_res;
-                jac = trial_jac;
+                res = evaluation.residual;
+                if frame.converged(&res) {
+                    return Some(root(p, &res, iteration + 1));
+                }
+                jac = jacobian(&evaluation);
                 cost = trial_cost;
                 lambda = (lambda * 0.2).max(1e-12);
                 improved = true;
@@ -278,11 +330,7 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
             break;
         }
     }
-    frame.converged(&res).then_some(Root {
-        p,
-        residual: res.fixed_rows::<3>(0).amax(),
-        iterations: MAX_ITERATIONS,
-    })
+    frame.converged(&res).then(|| root(p, &res, MAX_ITERATIONS))
 }
 
 #[cfg(test)]
@@ -305,7 +353,7 @@ mod tests {
             Params::new(3.1, 2.0, 4.5, 0.3, 1.5),
             Params::new(5.9, -1.0, 0.2, 1.4, 4.0),
         ] {
-            let (_, jac) = evaluate(&f, &p, true);
+            let jac = jacobian(&f, &p);
             for j in 0..5 {
                 let h = 1e-6;
                 let mut dp = Params::zeros();

@@ -384,14 +384,14 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root
     let x0 = problem.start().position;
     let xf = problem.goal().position;
 
-    let (sa1, ca1) = a1.sin_cos();
+    let (sa1, ca1) = libm::sincos(a1);
     let x = Unit::new_normalize(v1 * ca1 + n1 * sa1);
     // P1 = X0 + r1 [sin a1 v1 + (1 - cos a1) n1]; centre X0 + r1 n1.
     let p1 = x0 + (v1 * sa1 + n1 * (1.0 - ca1)) * r1;
     // P2 from the goal's side, Xf - r2 [sin a2 v2 - (1 - cos a2) n2], so that the final arc is
     // exactly tangent where it starts; the closure residual then shows as the straight's tiny
     // deviation from x over its whole length, not as a kink at P2.
-    let (sa2, ca2) = a2.sin_cos();
+    let (sa2, ca2) = libm::sincos(a2);
     let p2 = xf - (frame.b2.v * sa2 - n2 * (1.0 - ca2)) * r2;
     let initial = Arc {
         center: x0 + n1 * r1,
