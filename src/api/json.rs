@@ -3,10 +3,11 @@
 //! The response is about 150 numbers under about 150 fixed keys. Through serde, every key goes
 //! through the string escaper and every piece is a separate small write; that cost about two thirds
 //! as much as solving (73 000 instructions per response, against 114 000 for the solver, measured
-//! with `examples/request_profile.rs` under callgrind). This writer copies the keys as literals
-//! and formats the numbers with the same formatter as serde_json (`zmij`), so its output is the
-//! same bytes as `serde_json::to_vec` of the DTOs, which stay the schema's source and derive
-//! `Serialize`; the tests compare the two byte for byte.
+//! with `examples/request_profile.rs` under callgrind). This writer copies the keys as literals,
+//! formats the numbers with the same formatter as serde_json (`zmij`), and copies the text of the
+//! points that recur (start, goal and tangent points) instead of formatting them again: about
+//! 33 000 instructions. Its output is the same bytes as `serde_json::to_vec` of the DTOs, which
+//! stay the schema's source and derive `Serialize`; the tests compare the two byte for byte.
 
 use super::dto::{
     ArcDto, ArcKindDto, CandidateDto, CandidateId, PlanResponse, SampleDto, StraightDto, TurnRadiusDto, Vec3,
@@ -14,12 +15,31 @@ use super::dto::{
 };
 
 /// A JSON text being written into a byte buffer.
-struct Out(Vec<u8>);
+struct Out {
+    buf: Vec<u8>,
+    /// For each [`Point`], the bits of the last one written and where its text is in `buf`.
+    points: [Option<([u64; 3], usize, usize)>; 4],
+}
+
+/// The points that recur in a plan response: the start and goal positions begin and end every
+/// candidate, and each tangent point ends one piece and starts the next. Together they are a
+/// third of a response's numbers, and formatting numbers is most of the writer's cost.
+#[derive(Clone, Copy)]
+enum Point {
+    Start = 0,
+    P1 = 1,
+    P2 = 2,
+    Goal = 3,
+}
 
 impl Out {
+    fn with_capacity(capacity: usize) -> Self {
+        Self { buf: Vec::with_capacity(capacity), points: [None; 4] }
+    }
+
     #[inline]
     fn raw(&mut self, s: &str) {
-        self.0.extend_from_slice(s.as_bytes());
+        self.buf.extend_from_slice(s.as_bytes());
     }
 
     /// As serde_json: the shortest representation that reads back exactly; `null` if not finite.
@@ -43,9 +63,24 @@ impl Out {
         self.raw("]");
     }
 
+    /// A point that may recur: copied from its last text when it has the same bits.
+    #[inline]
+    fn point(&mut self, v: &Vec3, which: Point) {
+        let bits = v.0.map(f64::to_bits);
+        if let Some((last, start, end)) = self.points[which as usize]
+            && last == bits
+        {
+            self.buf.extend_from_within(start..end);
+            return;
+        }
+        let start = self.buf.len();
+        self.vec3(v);
+        self.points[which as usize] = Some((bits, start, self.buf.len()));
+    }
+
     /// A string of unknown content, escaped by serde_json itself.
     fn string(&mut self, s: &str) {
-        serde_json::to_writer(&mut self.0, s).expect("writing to a Vec cannot fail");
+        serde_json::to_writer(&mut self.buf, s).expect("writing to a Vec cannot fail");
     }
 }
 
@@ -54,7 +89,7 @@ impl PlanResponse {
     /// without serde's per-key escaping.
     pub fn to_json(&self) -> Vec<u8> {
         let samples: usize = self.candidates.iter().filter_map(|c| c.samples.as_ref().map(Vec::len)).sum();
-        let mut out = Out(Vec::with_capacity(6 * 1024 + samples * 200));
+        let mut out = Out::with_capacity(6 * 1024 + samples * 200);
         out.raw("{\"optimal\":");
         match self.optimal {
             Some(id) => candidate_id(&mut out, id),
@@ -74,7 +109,7 @@ impl PlanResponse {
             candidate(&mut out, c);
         }
         out.raw("]}");
-        out.0
+        out.buf
     }
 }
 
@@ -117,7 +152,7 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
     }
     if let Some(a) = &c.initial_turn {
         out.raw(",\"initial_turn\":");
-        arc(out, a);
+        arc(out, a, Point::Start, Point::P1);
     }
     if let Some(s) = &c.straight {
         out.raw(",\"straight\":");
@@ -125,7 +160,7 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
     }
     if let Some(a) = &c.final_turn {
         out.raw(",\"final_turn\":");
-        arc(out, a);
+        arc(out, a, Point::P2, Point::Goal);
     }
     if let Some(samples) = &c.samples {
         out.raw(",\"samples\":[");
@@ -148,7 +183,7 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
     out.raw("}");
 }
 
-fn arc(out: &mut Out, a: &ArcDto) {
+fn arc(out: &mut Out, a: &ArcDto, start: Point, end: Point) {
     out.raw("{\"center\":");
     out.vec3(&a.center);
     out.raw(",\"radius\":");
@@ -160,9 +195,9 @@ fn arc(out: &mut Out, a: &ArcDto) {
     out.raw(",\"inclination\":");
     out.number(a.inclination);
     out.raw(",\"start\":");
-    out.vec3(&a.start);
+    out.point(&a.start, start);
     out.raw(",\"end\":");
-    out.vec3(&a.end);
+    out.point(&a.end, end);
     out.raw(",\"length\":");
     out.number(a.length);
     out.raw("}");
@@ -170,9 +205,9 @@ fn arc(out: &mut Out, a: &ArcDto) {
 
 fn straight(out: &mut Out, s: &StraightDto) {
     out.raw("{\"start\":");
-    out.vec3(&s.start);
+    out.point(&s.start, Point::P1);
     out.raw(",\"end\":");
-    out.vec3(&s.end);
+    out.point(&s.end, Point::P2);
     out.raw(",\"direction\":");
     out.vec3(&s.direction);
     out.raw(",\"length\":");
@@ -291,6 +326,30 @@ mod tests {
             ],
         };
         assert_same_as_serde(&response, "all options");
+    }
+
+    #[test]
+    fn a_repeated_point_is_copied_only_when_its_bits_are_equal() {
+        // The start point of every candidate is remembered; -0.0 and 0.0 compare equal as numbers
+        // but are different text.
+        let mut candidates: Vec<CandidateDto> =
+            [CandidateId::Csc1, CandidateId::Csc2, CandidateId::Csc3, CandidateId::Csc4]
+                .into_iter()
+                .map(|id| found(id, None))
+                .collect();
+        for (c, x) in candidates.iter_mut().zip([0.0, -0.0, -0.0, 0.0]) {
+            c.initial_turn.as_mut().unwrap().start = Vec3([x, 1.0, 2.0]);
+        }
+        let response = PlanResponse {
+            optimal: Some(CandidateId::Csc1),
+            distance: 1.0,
+            min_distance: 0.5,
+            turn_radius: TurnRadiusDto { horizontal: 1.0, vertical: 2.0 },
+            candidates,
+        };
+        assert_same_as_serde(&response, "signed zeros");
+        let text = String::from_utf8(response.to_json()).unwrap();
+        assert_eq!(text.matches("\"start\":[-0.0,1.0,2.0]").count(), 2, "{text}");
     }
 
     #[test]

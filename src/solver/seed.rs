@@ -525,10 +525,17 @@ impl Grid<'_> {
         let m = merit[index];
         let mut minimum = [true; 4];
         // A neighbour beats (j, k) if it is smaller, or equal and earlier in row-major order.
+        // (Merits are never NaN: infinite where not sampled, else in [0, 1].)
         let mut compare = |i: usize, earlier: bool| {
             let other = merit[i];
-            for t in 0..4 {
-                minimum[t] &= !((other[t] < m[t]) | ((other[t] == m[t]) & earlier));
+            if earlier {
+                for t in 0..4 {
+                    minimum[t] &= other[t] > m[t];
+                }
+            } else {
+                for t in 0..4 {
+                    minimum[t] &= other[t] >= m[t];
+                }
             }
         };
         let hi = self.rows.len() - 1;
