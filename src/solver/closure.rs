@@ -252,6 +252,54 @@ fn normal_equations(
     (normal, gradient)
 }
 
+/// Solves `a x = b` for a symmetric positive definite 5x5 `a` by `L D L^T` factorisation, or
+/// `None` if `a` is not positive definite to working precision.
+///
+/// nalgebra's Cholesky decomposition and solve took a sixth of the solver's time on the paper's
+/// example (perf), mostly waiting on square roots and divisions in sequence; this takes one
+/// division per pivot and no square root.
+fn solve_spd(a: &Matrix5<f64>, b: &Vector5<f64>) -> Option<Vector5<f64>> {
+    let mut l = [[0.0; 5]; 5];
+    let mut d = [0.0; 5];
+    let mut inv_d = [0.0; 5];
+    for j in 0..5 {
+        let mut dj = a[(j, j)];
+        for k in 0..j {
+            dj -= l[j][k] * l[j][k] * d[k];
+        }
+        if !(dj > 0.0 && dj.is_finite()) {
+            return None;
+        }
+        d[j] = dj;
+        inv_d[j] = 1.0 / dj;
+        for i in j + 1..5 {
+            let mut v = a[(i, j)];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k] * d[k];
+            }
+            l[i][j] = v * inv_d[j];
+        }
+    }
+    // L y = b, then L^T x = D^-1 y.
+    let mut y = [0.0; 5];
+    for i in 0..5 {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v;
+    }
+    let mut x = Vector5::zeros();
+    for i in (0..5).rev() {
+        let mut v = y[i] * inv_d[i];
+        for k in i + 1..5 {
+            v -= l[k][i] * x[k];
+        }
+        x[i] = v;
+    }
+    Some(x)
+}
+
 /// A converged solution of the closure equations.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Root {
@@ -303,11 +351,10 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
             for i in 0..5 {
                 damped[(i, i)] += lambda * (normal[(i, i)] + 1e-9);
             }
-            let Some(chol) = damped.cholesky() else {
+            let Some(step) = solve_spd(&damped, &(-gradient)) else {
                 lambda *= 10.0;
                 continue;
             };
-            let step = chol.solve(&(-gradient));
             let trial = p + step;
             // The Jacobian is only needed where a trial is accepted and has not converged.
             let evaluation = Evaluation::new(frame, &trial);
@@ -369,6 +416,37 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_spd_solver_agrees_with_cholesky_and_refuses_indefinite_matrices() {
+        let f = frame();
+        for p in [Params::new(0.7, 0.4, 1.1, -2.0, 3.0), Params::new(3.1, 2.0, 4.5, 0.3, 1.5)] {
+            let jac = jacobian(&f, &p);
+            let b = Vector5::new(1.0, -2.0, 0.5, 3.0, -0.25);
+            for lambda in [1e-12, 1e-6, 1e-2, 1.0] {
+                let mut a = jac.transpose() * jac;
+                for i in 0..5 {
+                    a[(i, i)] += lambda * (a[(i, i)] + 1e-9);
+                }
+                let ours = solve_spd(&a, &b).expect("positive definite");
+                let reference = a.cholesky().expect("positive definite").solve(&b);
+                let residual = (a * ours - b).amax() / b.amax();
+                assert!(residual < 1e-6, "lambda {lambda}: |a x - b| / |b| = {residual:e}");
+                let scale = reference.amax();
+                assert!(
+                    (ours - reference).amax() <= 1e-6 * scale,
+                    "lambda {lambda}: {ours:?} against Cholesky {reference:?}"
+                );
+            }
+        }
+        let mut indefinite = Matrix5::identity();
+        indefinite[(3, 3)] = -1.0;
+        assert!(solve_spd(&indefinite, &Vector5::repeat(1.0)).is_none());
+        let mut singular = Matrix5::identity();
+        singular[(2, 2)] = 0.0;
+        assert!(solve_spd(&singular, &Vector5::repeat(1.0)).is_none());
+        assert!(solve_spd(&(Matrix5::identity() * f64::NAN), &Vector5::repeat(1.0)).is_none());
     }
 
     #[test]

@@ -320,13 +320,20 @@ pub(crate) fn seeds(
     let spread = de1.hypot(de2);
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
-    let Scratch { mut merit, mut sampled, mut minima, mut found } = SCRATCH.take();
+    let Scratch { mut merit, mut sampled, mut minima, mut found, mut column_dots } = SCRATCH.take();
     merit.clear();
     merit.resize(grid.cells(), [f32::INFINITY; 4]);
     sampled.clear();
     let margin = 0.5 * spacing;
     let (cos_margin, sin_margin) = (margin.cos(), margin.sin());
     let v2 = frame.b2.v;
+    // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`; the
+    // per-column parts are tabulated once, so a cell is tested without building x.
+    let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
+    let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
+    let inv_dist = 1.0 / dist;
+    column_dots.clear();
+    column_dots.extend(tables.cols.iter().map(|&(_, sb, cb)| (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2)));
     for (j, row) in rows.iter().enumerate().take(hi + 1).skip(lo) {
         let cols = row.width;
         // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
@@ -360,22 +367,27 @@ pub(crate) fn seeds(
                 start..start + (last - first + 1) as usize
             }
         };
+        let (row_d, row_v2) = (row.ct * v1_d, row.ct * v1_v2);
         for kk in range {
             // kk < 2 cols: the range starts within the row and is shorter than it.
             let k = if kk >= cols { kk - cols } else { kk };
-            let n1 = normal(k);
-            let x = v1 * row.ct + n1 * row.st;
-            let along_d = x.dot(&dhat);
+            let (col_d, col_v2) = column_dots[k];
+            let along_d = row_d + row.st * col_d;
             if along_d < cos_limit {
                 continue;
             }
             // Tighter, per cell: a root has sin(angle(x, D)) <= (|d1| + |d2|) / |D| with
-            // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x.
-            let chord2 = 2.0 * (0.5 * (1.0 - v2.dot(&x))).max(0.0).sqrt() + margin;
-            let bound = (chord1 + chord2) / dist;
-            if bound < 1.0 && along_d < (1.0 - bound * bound).sqrt() * cos_margin - bound * sin_margin {
+            // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x. The
+            // cell is skipped when angle(x, D) > asin(bound) + margin, that is when
+            // along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin), tested squared.
+            let chord2 = 2.0 * (0.5 * (1.0 - (row_v2 + row.st * col_v2))).max(0.0).sqrt() + margin;
+            let bound = (chord1 + chord2) * inv_dist;
+            let lhs = along_d + bound * sin_margin;
+            if bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * (cos_margin * cos_margin)) {
                 continue;
             }
+            let n1 = normal(k);
+            let x = v1 * row.ct + n1 * row.st;
             let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, radius(k));
             let index = grid.index(j, k);
             let cell = &mut merit[index];
@@ -448,7 +460,7 @@ pub(crate) fn seeds(
             out[target].push(Seed { p });
         }
     }
-    SCRATCH.set(Scratch { merit, sampled, minima, found });
+    SCRATCH.set(Scratch { merit, sampled, minima, found, column_dots });
 }
 
 /// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
@@ -489,6 +501,8 @@ struct Scratch {
     sampled: Vec<(usize, usize, usize)>,
     /// Bit `t` set where the sampled cell is a local minimum of type `t`.
     minima: Vec<u8>,
+    /// Per column, the parts of `x . D` and `x . v2` that depend on the azimuth.
+    column_dots: Vec<(f64, f64)>,
     found: Vec<(f32, usize, usize)>,
 }
 
