@@ -320,7 +320,8 @@ pub(crate) fn seeds(
     let spread = de1.hypot(de2);
     // Cells in row-major order, the four types side by side; cells never sampled are infinite.
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
-    let Scratch { mut merit, mut sampled, mut minima, mut found, mut column_dots } = SCRATCH.take();
+    let Scratch { mut merit, mut sampled, mut minima, mut found, mut column_dots, mut column_radius } =
+        SCRATCH.take();
     merit.clear();
     merit.resize(grid.cells(), [f32::INFINITY; 4]);
     sampled.clear();
@@ -332,6 +333,8 @@ pub(crate) fn seeds(
     let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
     let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
     let inv_dist = 1.0 / dist;
+    column_radius.clear();
+    column_radius.resize(tables.cols.len(), None);
     column_dots.clear();
     column_dots.extend(tables.cols.iter().map(|&(_, sb, cb)| (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2)));
     for (j, row) in rows.iter().enumerate().take(hi + 1).skip(lo) {
@@ -388,7 +391,12 @@ pub(crate) fn seeds(
             }
             let n1 = normal(k);
             let x = v1 * row.ct + n1 * row.st;
-            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, radius(k));
+            // The plane's radius depends on the column only: computed once per chart and column.
+            let r1 = match column_radius[k] {
+                Some(r) => r,
+                None => *column_radius[k].insert(radius(k)),
+            };
+            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
             let index = grid.index(j, k);
             let cell = &mut merit[index];
             for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
@@ -460,7 +468,7 @@ pub(crate) fn seeds(
             out[target].push(Seed { p });
         }
     }
-    SCRATCH.set(Scratch { merit, sampled, minima, found, column_dots });
+    SCRATCH.set(Scratch { merit, sampled, minima, found, column_dots, column_radius });
 }
 
 /// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
@@ -503,6 +511,8 @@ struct Scratch {
     minima: Vec<u8>,
     /// Per column, the parts of `x . D` and `x . v2` that depend on the azimuth.
     column_dots: Vec<(f64, f64)>,
+    /// Per column, the initial arc's radius once a cell of the column was sampled.
+    column_radius: Vec<Option<f64>>,
     found: Vec<(f32, usize, usize)>,
 }
 
