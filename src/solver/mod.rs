@@ -320,17 +320,18 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
             }
             polish_masked(&frame, p, [true, false, true, false, true])
         });
-        let roots = [polish(&frame, seed.p), planar.flatten()];
-        for (kind, path) in roots.iter().flatten().flat_map(|root| build(problem, &frame, root)) {
-            let slot = kind.index();
-            match verify::verify(problem, &path) {
-                Ok(verification) => {
-                    if best[slot].is_none_or(|b| path.length < b.length) {
-                        best[slot] = Some(CscPath { verification, ..path });
+        for root in [polish(&frame, seed.p), planar.flatten()].iter().flatten() {
+            build(problem, &frame, root, |path| {
+                let slot = path.kind.index();
+                match verify::verify(problem, &path) {
+                    Ok(verification) => {
+                        if best[slot].is_none_or(|b| path.length < b.length) {
+                            best[slot] = Some(CscPath { verification, ..path });
+                        }
                     }
+                    Err(e) => failure[slot] = Some(e),
                 }
-                Err(e) => failure[slot] = Some(e),
-            }
+            });
         }
     }
 
@@ -352,22 +353,21 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
 /// Directions closer than this (norm of the cross product) to the start-goal line count as on it.
 pub const COLLINEAR_TOL: f64 = 1e-9;
 
-/// Builds the explicit geometry of a root, once for each type it belongs to: a root whose arc turns
-/// by exactly `pi` is both short and long, and one whose arc turns by `0 (mod 2 pi)` is both a
-/// zero-length short arc and a full-loop long arc. Returns nothing for a negative straight.
-fn build(problem: &Problem, frame: &Frame, root: &Root) -> Vec<(CscType, CscPath)> {
+/// Builds the explicit geometry of a root and hands it to `each`, once for each type it belongs
+/// to: a root whose arc turns by exactly `pi` is both short and long, and one whose arc turns by
+/// `0 (mod 2 pi)` is both a zero-length short arc and a full-loop long arc. Nothing for a negative
+/// straight.
+fn build(problem: &Problem, frame: &Frame, root: &Root, mut each: impl FnMut(CscPath)) {
     let l = root.p[4];
     if l < -frame.tolerance() {
-        return Vec::new();
+        return;
     }
-    let mut out = Vec::with_capacity(1);
     for (k1, a1, b1) in arc_variants(root.p[0], root.p[1]).into_iter().flatten() {
         for (k2, a2, b2) in arc_variants(root.p[2], root.p[3]).into_iter().flatten() {
             let kind = CscType::from_kinds(k1, k2);
-            out.push((kind, build_path(problem, frame, kind, [a1, b1, a2, b2], root)));
+            each(build_path(problem, frame, kind, [a1, b1, a2, b2], root));
         }
     }
-    out
 }
 
 /// The explicit geometry for arc angles and plane angles `[a1, b1, a2, b2]`: the straight joins

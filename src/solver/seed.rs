@@ -333,6 +333,7 @@ pub(crate) fn seeds(
     let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
     let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
     let inv_dist = 1.0 / dist;
+    let half_column = PI / tables.cols.len() as f64;
     column_radius.clear();
     column_radius.resize(tables.cols.len(), None);
     column_dots.clear();
@@ -383,30 +384,40 @@ pub(crate) fn seeds(
             // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x. The
             // cell is skipped when angle(x, D) > asin(bound) + margin, that is when
             // along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin), tested squared.
+            //
+            // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
+            // cell the plane angle moves by at most half a column, and the radius (in units of
+            // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi). At the
+            // pole the plane is free and only r1 <= r_v holds.
+            let r1 = match column_radius[k] {
+                Some(r) => r,
+                None => *column_radius[k].insert(radius(k)),
+            };
+            let chord1 = if cols == 1 { chord1 } else { chord1 * (r1 + half_column).min(1.0) };
             let chord2 = 2.0 * (0.5 * (1.0 - (row_v2 + row.st * col_v2))).max(0.0).sqrt() + margin;
             let bound = (chord1 + chord2) * inv_dist;
             let lhs = along_d + bound * sin_margin;
             if bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * (cos_margin * cos_margin)) {
                 continue;
             }
-            let n1 = normal(k);
-            let x = v1 * row.ct + n1 * row.st;
-            // The plane's radius depends on the column only: computed once per chart and column.
-            let r1 = match column_radius[k] {
-                Some(r) => r,
-                None => *column_radius[k].insert(radius(k)),
-            };
-            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-            let index = grid.index(j, k);
-            let cell = &mut merit[index];
-            for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
-                let w = frame.d - d1 * *s1 - d2 * *s2;
-                let along = w.dot(&x);
-                // sin^2 of the angle between x and W, for W in front of x.
-                cell[t] =
-                    if along > 0.0 { (1.0 - along * along / w.norm_squared()) as f32 } else { f32::INFINITY };
-            }
-            sampled.push((j, k, index));
+            sampled.push((j, k, grid.index(j, k)));
+        }
+    }
+    // The merits of the sampled cells, in a loop of its own: without the bound tests' branches
+    // between them, the cells' chains of square roots and divisions overlap.
+    for &(j, k, index) in &sampled {
+        let row = &rows[j];
+        let n1 = normal(k);
+        let x = v1 * row.ct + n1 * row.st;
+        let r1 = column_radius[k].expect("set when the cell was visited");
+        let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
+        let cell = &mut merit[index];
+        for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
+            let w = frame.d - d1 * *s1 - d2 * *s2;
+            let along = w.dot(&x);
+            // sin^2 of the angle between x and W, for W in front of x.
+            cell[t] =
+                if along > 0.0 { (1.0 - along * along / w.norm_squared()) as f32 } else { f32::INFINITY };
         }
     }
 
@@ -511,7 +522,7 @@ struct Scratch {
     minima: Vec<u8>,
     /// Per column, the parts of `x . D` and `x . v2` that depend on the azimuth.
     column_dots: Vec<(f64, f64)>,
-    /// Per column, the initial arc's radius once a cell of the column was sampled.
+    /// Per column, the initial arc's radius (`r / r_v`) once a cell of the column was visited.
     column_radius: Vec<Option<f64>>,
     found: Vec<(f32, usize, usize)>,
 }
