@@ -117,6 +117,10 @@ pub(crate) struct Tables {
     loop_cap_end: usize,
     /// `(b, sin b, cos b)` of the azimuth columns, shared by every row (the pole uses column 0).
     cols: Vec<(f64, f64, f64)>,
+    /// Half a grid diagonal (radians): how far a root can be from its nearest sample.
+    margin: f64,
+    cos_margin: f64,
+    sin_margin: f64,
 }
 
 impl Tables {
@@ -155,7 +159,9 @@ impl Tables {
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
-        Self { rows, cap_start, loop_cap_end, cols }
+        let margin = 0.5 * h.hypot(TAU / full as f64);
+        let (sin_margin, cos_margin) = margin.sin_cos();
+        Self { rows, cap_start, loop_cap_end, cols, margin, cos_margin, sin_margin }
     }
 
     /// The tables for `opts`: shared for the built-in option sets, built afresh for others.
@@ -290,8 +296,8 @@ pub(crate) fn seeds(
     // A root's x is within asin(4 r_v / |D|) of D; widen by half a grid diagonal so the cell
     // nearest to a root at the cone's edge is still sampled.
     let half_angle = (4.0 / dist).min(1.0).asin();
-    let spacing = (PI / opts.polar_rows.max(2) as f64).hypot(TAU / opts.azimuth_columns.max(3) as f64);
-    let reach = (half_angle + 0.5 * spacing).min(PI);
+    let (margin, cos_margin, sin_margin) = (tables.margin, tables.cos_margin, tables.sin_margin);
+    let reach = (half_angle + margin).min(PI);
     let cos_limit = reach.cos();
 
     // Rows whose circle of directions cannot reach the cone are skipped whole: a row at polar
@@ -325,8 +331,6 @@ pub(crate) fn seeds(
     merit.clear();
     merit.resize(grid.cells(), [f32::INFINITY; 4]);
     sampled.clear();
-    let margin = 0.5 * spacing;
-    let (cos_margin, sin_margin) = (margin.cos(), margin.sin());
     let v2 = frame.b2.v;
     // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`; the
     // per-column parts are tabulated once, so a cell is tested without building x.
@@ -360,9 +364,9 @@ pub(crate) fn seeds(
         } else {
             // Columns within acos(q) of phi (one column of slack each side), unwrapped.
             let step = TAU / cols as f64;
-            let half = q.acos() / step + 1.0;
-            let first = (phi / step - half).floor() as i64;
-            let last = (phi / step + half).ceil() as i64;
+            let half = acos_upper(q) / step + 1.0;
+            let first = floor_small(phi / step - half);
+            let last = -floor_small(-(phi / step + half));
             if last - first + 1 >= cols as i64 {
                 0..cols
             } else {
@@ -480,6 +484,25 @@ pub(crate) fn seeds(
         }
     }
     SCRATCH.set(Scratch { merit, sampled, minima, found, column_dots, column_radius });
+}
+
+/// An upper bound of `acos(q)` for `q` in `[-1, 1]`, within 1e-4 of it: Abramowitz and Stegun
+/// 4.4.45 (error at most 6.7e-5), widened by that error. The column range it sets only needs to
+/// cover the cells that qualify, and a row's range costs a libm call less this way.
+#[inline]
+fn acos_upper(q: f64) -> f64 {
+    let a = q.abs();
+    let poly =
+        (1.0 - a).max(0.0).sqrt() * (1.570_728_8 + a * (-0.212_114_4 + a * (0.074_261 - a * 0.018_729_3)));
+    let acos_a = poly + 6.8e-5;
+    if q >= 0.0 { acos_a } else { PI - acos_a + 1.36e-4 }
+}
+
+/// `floor(x)` for `|x|` far below `2^52`, without a libm call (SSE2 has no rounding instruction).
+#[inline]
+fn floor_small(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
 }
 
 /// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
@@ -611,4 +634,28 @@ impl Grid<'_> {
 
 fn type_index(short1: bool, short2: bool) -> usize {
     TYPE_SIGNS.iter().position(|s| *s == (short1, short2)).expect("four types")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn acos_upper_bounds_acos_within_2e_4() {
+        for i in 0..=200_000 {
+            let q = -1.0 + f64::from(i) * 1e-5;
+            let (bound, exact) = (acos_upper(q.min(1.0)), q.min(1.0).acos());
+            assert!(bound >= exact && bound <= exact + 2e-4, "q = {q}: bound {bound}, acos {exact}");
+        }
+    }
+
+    #[test]
+    fn floor_small_is_floor() {
+        for x in
+            [-3.5, -3.0, -2.9999999999999996, -0.5, -0.0, 0.0, 0.25, 1.0, 1.9999999999999998, 47.5, 1e9 + 0.5]
+        {
+            assert_eq!(floor_small(x), x.floor() as i64, "floor({x})");
+            assert_eq!(-floor_small(-x), x.ceil() as i64, "ceil({x})");
+        }
+    }
 }
