@@ -24,10 +24,9 @@ where
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
-        let content_type =
-            req.headers().get(header::CONTENT_TYPE).map(|v| v.to_str().unwrap_or("?").to_owned());
-        if !content_type.as_deref().is_some_and(is_json) {
-            return Err(ApiError::UnsupportedMediaType(content_type));
+        let content_type = req.headers().get(header::CONTENT_TYPE).map(|v| v.to_str().unwrap_or("?"));
+        if !content_type.is_some_and(is_json) {
+            return Err(ApiError::UnsupportedMediaType(content_type.map(str::to_owned)));
         }
         let limit = req.extensions().get::<BodyLimit>().map_or(0, |l| l.0);
         let bytes = Bytes::from_request(req, state).await.map_err(|rejection| {
@@ -47,8 +46,14 @@ pub struct BodyLimit(pub usize);
 
 /// `application/json` or any `application/<x>+json`, with any parameters.
 fn is_json(content_type: &str) -> bool {
-    let essence = content_type.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
-    essence == "application/json" || (essence.starts_with("application/") && essence.ends_with("+json"))
+    let essence = content_type.split(';').next().unwrap_or("").trim();
+    let (kind, suffix) = ("application/", "+json");
+    essence.eq_ignore_ascii_case("application/json")
+        || (essence.len() >= kind.len() + suffix.len()
+            && essence.is_char_boundary(kind.len())
+            && essence.is_char_boundary(essence.len() - suffix.len())
+            && essence[..kind.len()].eq_ignore_ascii_case(kind)
+            && essence[essence.len() - suffix.len()..].eq_ignore_ascii_case(suffix))
 }
 
 /// Parses `bytes` as a `T`, locating the first problem.
@@ -147,6 +152,11 @@ mod tests {
         assert!(is_json("application/merge-patch+json"));
         assert!(!is_json("text/plain"));
         assert!(!is_json("application/jsonx"));
+        assert!(is_json(" APPLICATION/VND.API+JSON ; q=1"));
+        assert!(!is_json("application/json-seq"));
+        assert!(!is_json("text/+json"));
+        assert!(!is_json("+json"));
+        assert!(!is_json(""));
     }
 
     #[test]

@@ -298,7 +298,9 @@ fn off_line(problem: &Problem) -> f64 {
 pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
-    let mut seeds: [Vec<seed::Seed>; 4] = Default::default();
+    // The seed lists are kept per thread between plans, so planning does not allocate for them.
+    let mut seeds = SEEDS.take();
+    seeds.iter_mut().for_each(Vec::clear);
     let tables = seed::Tables::for_options(options);
     seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
     seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
@@ -347,7 +349,12 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
         .filter_map(Candidate::path)
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind);
+    SEEDS.set(seeds);
     Plan { candidates, optimal }
+}
+
+thread_local! {
+    static SEEDS: std::cell::Cell<[Vec<seed::Seed>; 4]> = std::cell::Cell::new(Default::default());
 }
 
 /// Directions closer than this (norm of the cross product) to the start-goal line count as on it.
