@@ -415,13 +415,19 @@ pub(crate) fn seeds(
         let x = v1 * row.ct + n1 * row.st;
         let r1 = column_radius[k].expect("set when the cell was visited");
         let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-        let cell = &mut merit[index];
+        // sin^2 of the angle between x and W, for W in front of x; the four types lane by lane,
+        // so that the divisions go two to an instruction.
+        let mut along = [0.0; 4];
+        let mut norm2 = [0.0; 4];
         for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
             let w = frame.d - d1 * *s1 - d2 * *s2;
-            let along = w.dot(&x);
-            // sin^2 of the angle between x and W, for W in front of x.
-            cell[t] =
-                if along > 0.0 { (1.0 - along * along / w.norm_squared()) as f32 } else { f32::INFINITY };
+            along[t] = w.dot(&x);
+            norm2[t] = w.norm_squared();
+        }
+        let cell = &mut merit[index];
+        for t in 0..4 {
+            let m = (1.0 - along[t] * along[t] / norm2[t]) as f32;
+            cell[t] = if along[t] > 0.0 { m } else { f32::INFINITY };
         }
     }
 
