@@ -590,7 +590,7 @@ impl Grid<'_> {
         let mut minimum = [true; 4];
         // A neighbour beats (j, k) if it is smaller, or equal and earlier in row-major order.
         // (Merits are never NaN: infinite where not sampled, else in [0, 1].)
-        let mut compare = |i: usize, earlier: bool| {
+        let compare = |minimum: &mut [bool; 4], i: usize, earlier: bool| {
             let other = merit[i];
             if earlier {
                 for t in 0..4 {
@@ -606,7 +606,7 @@ impl Grid<'_> {
         if j == 0 {
             if hi >= 1 {
                 for kk in 0..self.rows[1].width {
-                    compare(self.index(1, kk), false);
+                    compare(&mut minimum, self.index(1, kk), false);
                 }
             }
             return minimum;
@@ -615,23 +615,27 @@ impl Grid<'_> {
         let row_start = index - k;
         let left = if k == 0 { cols - 1 } else { k - 1 };
         let right = if k + 1 == cols { 0 } else { k + 1 };
-        compare(row_start + left, left < k);
-        compare(row_start + right, right < k);
+        compare(&mut minimum, row_start + left, left < k);
+        compare(&mut minimum, row_start + right, right < k);
+        // Most cells are beaten in their own row for every type already.
+        if minimum == [false; 4] {
+            return minimum;
+        }
         if j > self.lo {
             if j == 1 {
                 // The pole cell, just before row 1.
-                compare(row_start - 1, true);
+                compare(&mut minimum, row_start - 1, true);
             } else {
                 let up = row_start - cols;
                 for kk in [left, k, right] {
-                    compare(up + kk, true);
+                    compare(&mut minimum, up + kk, true);
                 }
             }
         }
         if j < hi {
             let down = row_start + cols;
             for kk in [left, k, right] {
-                compare(down + kk, false);
+                compare(&mut minimum, down + kk, false);
             }
         }
         minimum
