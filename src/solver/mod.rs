@@ -26,7 +26,7 @@
 //! - Collinear configurations (both directions along the start-goal line): every plane through
 //!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
 //!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) are
-//!   searched at [`SeedOptions::near_collinear`] density, about 0.7 ms per plan.
+//!   searched at [`SeedOptions::near_collinear`] density, about 0.4 ms per plan.
 //! - Far goals (beyond about 40 `r_v`): the straight-line guess seeds every type; the service
 //!   accepts up to 1e7 `r_v` ([`crate::model::MAX_DISTANCE_RATIO`]).
 //! - A type may have no root although the existence check passes: it is reported as
