@@ -265,6 +265,25 @@ pub struct CandidateDto {
     pub reason: Option<String>,
 }
 
+impl CandidateDto {
+    /// A candidate with its id and arc kinds and nothing else (not found, no reason yet).
+    pub fn bare(id: CandidateId, initial_arc: ArcKindDto, final_arc: ArcKindDto) -> Self {
+        Self {
+            id,
+            initial_arc,
+            final_arc,
+            found: false,
+            length: None,
+            initial_turn: None,
+            straight: None,
+            final_turn: None,
+            samples: None,
+            verification: None,
+            reason: None,
+        }
+    }
+}
+
 /// Minimum turn radii of the vehicle.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 #[schema(as = TurnRadius)]

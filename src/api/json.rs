@@ -279,17 +279,8 @@ mod tests {
 
     fn not_found(id: CandidateId, reason: &str) -> CandidateDto {
         CandidateDto {
-            id,
-            initial_arc: ArcKindDto::Long,
-            final_arc: ArcKindDto::Short,
-            found: false,
-            length: None,
-            initial_turn: None,
-            straight: None,
-            final_turn: None,
-            samples: None,
-            verification: None,
             reason: Some(reason.into()),
+            ..CandidateDto::bare(id, ArcKindDto::Long, ArcKindDto::Short)
         }
     }
 

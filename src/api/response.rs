@@ -51,19 +51,7 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
         .iter()
         .map(|c| {
             let kind = c.kind();
-            let mut dto = CandidateDto {
-                id: kind.into(),
-                initial_arc: kind.initial().into(),
-                final_arc: kind.final_().into(),
-                found: false,
-                length: None,
-                initial_turn: None,
-                straight: None,
-                final_turn: None,
-                samples: None,
-                verification: None,
-                reason: None,
-            };
+            let mut dto = CandidateDto::bare(kind.into(), kind.initial().into(), kind.final_().into());
             match c {
                 Candidate::Found(path) => {
                     dto.found = true;
