@@ -16,8 +16,9 @@
 //!
 //! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
 //! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`;
-//! per cell the bound tightens to `asin(2 r_v (sin(t1/2) + sin(t2/2)) / |D|)` with the arcs' own
-//! turn angles, widened by half a cell.
+//! per cell the bound tightens to `asin(2 (r1 sin(t1/2) + r_v sin(t2/2)) / |D|)` with the arcs' own
+//! turn angles and an upper bound `r1` of the initial arc's radius over the cell, widened by half
+//! a cell.
 
 use std::f64::consts::{PI, TAU};
 
