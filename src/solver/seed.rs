@@ -311,7 +311,7 @@ pub(crate) fn seeds(
     let grid = Grid { rows: &rows[..=hi], lo };
 
     // n(b) = cos b e1 + sin b e2, and the radius of the plane with normal u(b) = v x n(b) =
-    // cos b e2 - sin b e1 (needed only for cells that pass the cone bounds).
+    // cos b e2 - sin b e1 (once per visited column, see `column_radius`).
     let normal = |c: usize| {
         let (_, sb, cb) = tables.cols[c];
         e1 * cb + e2 * sb
