@@ -86,7 +86,7 @@ fn serve(cli: &Cli) -> ExitCode {
     let config = match config_from(cli) {
         Ok(c) => c,
         Err(e) => {
-            tracing::error!("{e}");
+            tracing::error!("invalid configuration: {e}");
             return ExitCode::from(2);
         }
     };
@@ -121,12 +121,25 @@ fn serve(cli: &Cli) -> ExitCode {
     })
 }
 
+/// Every numeric setting checked against its documented range, so that an operator's typo is a
+/// clear message and exit code 2 at start-up rather than a panic or an unbounded allocation later.
 fn config_from(cli: &Cli) -> Result<AppConfig, String> {
-    if !(cli.request_timeout.is_finite() && cli.request_timeout > 0.0) {
+    let max_timeout = api::MAX_REQUEST_TIMEOUT.as_secs_f64();
+    if !(cli.request_timeout.is_finite() && cli.request_timeout > 0.0 && cli.request_timeout <= max_timeout) {
         return Err(format!(
-            "--request-timeout must be a positive number of seconds, got {}",
+            "--request-timeout must be a number of seconds in (0, {max_timeout}], got {}",
             cli.request_timeout
         ));
+    }
+    if !(1..=api::MAX_BODY_LIMIT).contains(&cli.body_limit) {
+        return Err(format!(
+            "--body-limit must be 1..={} bytes, got {}",
+            api::MAX_BODY_LIMIT,
+            cli.body_limit
+        ));
+    }
+    if !(1..=api::MAX_SAMPLES_LIMIT).contains(&cli.max_samples) {
+        return Err(format!("--max-samples must be 1..={}, got {}", api::MAX_SAMPLES_LIMIT, cli.max_samples));
     }
     let cors_origins = cli
         .cors_origins

@@ -16,6 +16,15 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// bug (a zero vector with rounding noise) than an intent, and normalising it would amplify noise.
 pub const MIN_DIRECTION_NORM: f64 = 1e-9;
 
+/// Largest accepted magnitude of a position coordinate, metres (a million kilometres).
+///
+/// The solver builds and verifies every path relative to the start pose, so where a problem sits
+/// does not change its answer; but the path is returned in the caller's frame, where a coordinate
+/// `x` carries a rounding error of about `|x| * 1.1e-16`. At this bound that is 0.1 micrometre,
+/// far inside the verifier's tolerances; beyond it, the returned geometry would no longer be as
+/// exact as the verification says. Any mission in a local frame is far inside it.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// Largest accepted ratio of the start-goal distance to the vertical turn radius (for
 /// `r_v = 20 m`, 200,000 km).
 ///
@@ -55,11 +64,19 @@ pub enum ModelError {
     /// A position coordinate is not finite.
     #[error("position must have three finite coordinates")]
     Position,
+    /// A position coordinate is beyond [`MAX_COORDINATE`] in magnitude.
+    #[error("position coordinate {} m is beyond the accepted range of +-{MAX_COORDINATE:e} m", Metres(*.coordinate))]
+    OutOfRange {
+        /// Which pose.
+        end: End,
+        /// The offending coordinate, metres.
+        coordinate: f64,
+    },
     /// A direction is not finite or too short to normalise.
     #[error("direction must be finite with norm >= {MIN_DIRECTION_NORM:e}, got norm {0:e}")]
     Direction(f64),
     /// Start and goal fail the existence check `|Xf - X0| > 4 r_v`.
-    #[error("distance {distance:.3} m must exceed 4*r_v = {min_distance:.3} m")]
+    #[error("distance {} m must exceed 4*r_v = {} m", Metres(*.distance), Metres(*.min_distance))]
     TooClose {
         /// `|Xf - X0|` in metres.
         distance: f64,
@@ -68,7 +85,9 @@ pub enum ModelError {
     },
     /// Start and goal are too far apart for the turn radius (or their distance overflows).
     #[error(
-        "distance {distance:e} m exceeds {MAX_DISTANCE_RATIO:e} * r_v = {max_distance:e} m; the turns would be below numerical resolution"
+        "distance {} m exceeds {MAX_DISTANCE_RATIO:e} * r_v = {} m; the turns would be below numerical resolution",
+        Metres(*.distance),
+        Metres(*.max_distance)
     )]
     TooFar {
         /// `|Xf - X0|` in metres.
@@ -76,6 +95,78 @@ pub enum ModelError {
         /// The largest distance accepted for this vehicle, in metres.
         max_distance: f64,
     },
+}
+
+/// One of a problem's two poses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// The start pose.
+    Start,
+    /// The goal pose.
+    Goal,
+}
+
+/// A length in metres, written for people: three decimals in the range where that is exact enough
+/// to read (`458.257`), five significant digits in scientific notation outside it (`7.0000e-300`,
+/// `1.1456e9`), so that a message never shows a tiny distance as `0.000` or a large one with
+/// sixteen digits of noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metres(pub f64);
+
+impl std::fmt::Display for Metres {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let magnitude = self.0.abs();
+        if self.0 == 0.0 || !self.0.is_finite() || (1e-3..1e7).contains(&magnitude) {
+            write!(f, "{:.3}", self.0)
+        } else {
+            write!(f, "{:.4e}", self.0)
+        }
+    }
+}
+
+/// The radius law `r(s) = c (s + sqrt(m + s^2))` of a plane with `sin(psi) = s`, with
+/// `m = eta^2 - 1` and `c = va^2 / (g m)`.
+///
+/// This is MODEL.md's `r(psi) = va^2 / (g (-sin psi + sqrt(eta^2 + sin^2 psi - 1)))` multiplied
+/// through by the conjugate `s + sqrt(m + s^2)`: the denominator becomes `m`, and the subtraction
+/// that cancels for `eta` close to one is gone. It is the one definition of the law: the vehicle
+/// evaluates it in metres, the solver in units of `r_v` ([`RadiusLaw::scaled`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadiusLaw {
+    c: f64,
+    m: f64,
+}
+
+impl RadiusLaw {
+    /// `r(s)` for `s = sin(psi)` in `[0, 1]`.
+    #[inline]
+    pub fn radius(&self, s: f64) -> f64 {
+        self.c * (s + (self.m + s * s).sqrt())
+    }
+
+    /// `r(s)` and its derivative `dr/ds = c (1 + s / sqrt(m + s^2))`.
+    #[inline]
+    pub fn radius_and_slope(&self, s: f64) -> (f64, f64) {
+        let q = (self.m + s * s).sqrt();
+        (self.c * (s + q), self.c * (1.0 + s / q))
+    }
+
+    /// The same law with lengths divided by `unit`.
+    pub fn scaled(&self, unit: f64) -> Self {
+        Self { c: self.c / unit, m: self.m }
+    }
+}
+
+/// The Euclidean norm of `v` without overflow (components near `1e308`) or underflow (near
+/// `1e-300`): where the plain norm's squares would leave the normal range it is computed after
+/// dividing by the largest component. In between it is the plain norm, bit for bit.
+pub fn scaled_norm(v: &Vector3<f64>) -> f64 {
+    let plain = v.norm();
+    if (1e-150..1e150).contains(&plain) {
+        return plain;
+    }
+    let scale = v.amax();
+    if scale > 0.0 && scale.is_finite() { scale * (v / scale).norm() } else { scale }
 }
 
 /// A fixed-wing vehicle flying at constant airspeed with a bounded load factor.
@@ -89,10 +180,7 @@ pub struct Vehicle {
     airspeed: f64,
     load_factor: f64,
     gravity: f64,
-    /// `eta^2 - 1`.
-    m: f64,
-    /// `va^2 / (g (eta^2 - 1))`.
-    c: f64,
+    law: RadiusLaw,
     r_h: f64,
     r_v: f64,
 }
@@ -153,7 +241,7 @@ impl Vehicle {
         if !(ok(r_h) && ok(r_v) && ok(c) && m.is_finite() && r_h < r_v) {
             return Err(ModelError::Unrepresentable { horizontal: r_h, vertical: r_v });
         }
-        Ok(Self { airspeed, load_factor, gravity, m, c, r_h, r_v })
+        Ok(Self { airspeed, load_factor, gravity, law: RadiusLaw { c, m }, r_h, r_v })
     }
 
     /// Airspeed in m/s.
@@ -191,12 +279,12 @@ impl Vehicle {
     /// Minimum turn radius (m) for a plane with `sin(psi) = s`, `s` in `[0, 1]`.
     #[inline]
     pub fn radius_from_sin(&self, s: f64) -> f64 {
-        self.c * (s + (self.m + s * s).sqrt())
+        self.law.radius(s)
     }
 
-    /// The law's constants `(c, m)` with `r(s) = c (s + sqrt(m + s^2))`, for the solver.
-    pub(crate) fn law(&self) -> (f64, f64) {
-        (self.c, self.m)
+    /// The radius law in metres.
+    pub fn law(&self) -> &RadiusLaw {
+        &self.law
     }
 }
 
@@ -225,14 +313,13 @@ impl Pose {
 
 /// Normalises a direction, refusing non-finite or too-short vectors.
 ///
-/// The vector is first divided by its largest component so that the norm neither overflows
-/// (components near `1e308`) nor underflows.
+/// The norm is [`scaled_norm`], so it neither overflows nor underflows.
 pub fn unit_direction(v: Vector3<f64>) -> Result<Unit<Vector3<f64>>, ModelError> {
     if !v.iter().all(|c| c.is_finite()) {
         return Err(ModelError::Direction(f64::NAN));
     }
     let scale = v.amax();
-    let norm = if scale > 0.0 { scale * (v / scale).norm() } else { 0.0 };
+    let norm = scaled_norm(&v);
     // The components are finite, so the norm is too: no NaN to slip through this comparison.
     if norm < MIN_DIRECTION_NORM {
         return Err(ModelError::Direction(norm));
@@ -251,11 +338,15 @@ pub struct Problem {
 impl Problem {
     /// Checks the existence condition `|Xf - X0| > 4 r_v` (MODEL.md) and the numerical range.
     ///
+    /// The distance is a [`scaled_norm`], so `1e-300` m and `1e160` m are reported as what they
+    /// are, not as `0` and `inf`.
+    ///
     /// # Errors
-    /// [`ModelError::TooClose`] when the existence check fails; [`ModelError::TooFar`] when the
-    /// distance overflows or exceeds [`MAX_DISTANCE_RATIO`] vertical radii.
+    /// [`ModelError::TooFar`] when the distance is not finite or exceeds [`MAX_DISTANCE_RATIO`]
+    /// vertical radii; [`ModelError::TooClose`] when the existence check fails;
+    /// [`ModelError::OutOfRange`] for a coordinate beyond [`MAX_COORDINATE`] (start first).
     pub fn new(start: Pose, goal: Pose, vehicle: Vehicle) -> Result<Self, ModelError> {
-        let distance = (goal.position - start.position).norm();
+        let distance = scaled_norm(&(goal.position - start.position));
         let min_distance = 4.0 * vehicle.vertical_radius();
         let max_distance = MAX_DISTANCE_RATIO * vehicle.vertical_radius();
         if !distance.is_finite() || distance > max_distance {
@@ -264,7 +355,24 @@ impl Problem {
         if distance <= min_distance {
             return Err(ModelError::TooClose { distance, min_distance });
         }
+        for (end, pose) in [(End::Start, &start), (End::Goal, &goal)] {
+            let coordinate = pose.position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs()));
+            if let Some(coordinate) = coordinate.filter(|c| c.abs() > MAX_COORDINATE) {
+                return Err(ModelError::OutOfRange { end, coordinate });
+            }
+        }
         Ok(Self { start, goal, vehicle })
+    }
+
+    /// The same problem translated so that the start is at the origin: the frame in which the
+    /// solver builds and verifies paths, so that where a problem sits cannot change its answer.
+    pub fn relative_to_start(&self) -> Self {
+        let at = |p: &Pose, position| Pose { position, direction: p.direction };
+        Self {
+            start: at(&self.start, Vector3::zeros()),
+            goal: at(&self.goal, self.goal.position - self.start.position),
+            vehicle: self.vehicle,
+        }
     }
 
     /// Start pose.
@@ -284,7 +392,7 @@ impl Problem {
 
     /// `|Xf - X0|` in metres.
     pub fn distance(&self) -> f64 {
-        (self.goal.position - self.start.position).norm()
+        scaled_norm(&(self.goal.position - self.start.position))
     }
 
     /// `4 r_v` in metres: the existence threshold.

@@ -38,7 +38,7 @@ impl From<nalgebra::Vector3<f64>> for Vec3 {
 #[serde(deny_unknown_fields)]
 #[schema(as = Pose)]
 pub struct PoseDto {
-    /// Position in metres.
+    /// Position in metres; every coordinate within +-1e9 m.
     pub position: Vec3,
     /// Flight direction: any finite vector with Euclidean norm at least 1e-9; it is normalised.
     pub direction: Vec3,
@@ -226,6 +226,9 @@ pub struct VerificationDto {
     pub direction_error: f64,
     /// Largest difference between an arc's radius and the radius law of its plane, metres.
     pub radius_error: f64,
+    /// Largest length mismatch (an arc's length against radius x angle, the three pieces against
+    /// the total), metres.
+    pub length_error: f64,
 }
 
 /// One of the four CSC candidates. A found candidate carries its geometry; one not found carries

@@ -94,7 +94,9 @@ impl ApiError {
                 errors.clone(),
             ),
             Self::InfeasibleDistance { distance, min_distance } => {
-                let detail = format!("distance {distance:.3} m must exceed 4*r_v = {min_distance:.3} m");
+                let detail =
+                    crate::model::ModelError::TooClose { distance: *distance, min_distance: *min_distance }
+                        .to_string();
                 (
                     "infeasible-distance",
                     "Start and goal are too close",

@@ -232,6 +232,8 @@ fn verification(out: &mut Out, v: &VerificationDto) {
     out.number(v.direction_error);
     out.raw(",\"radius_error\":");
     out.number(v.radius_error);
+    out.raw(",\"length_error\":");
+    out.number(v.length_error);
     out.raw("}");
 }
 
@@ -272,6 +274,7 @@ mod tests {
                 position_error: 1.1368683772161603e-13,
                 direction_error: 0.0,
                 radius_error: 2.842170943040401e-14,
+                length_error: 1.1368683772161603e-13,
             }),
             reason: None,
         }

@@ -40,6 +40,12 @@ pub const DEFAULT_BODY_LIMIT: usize = 1 << 20;
 pub const DEFAULT_REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 /// Default cap on the number of samples in one response, over all candidates.
 pub const DEFAULT_MAX_SAMPLES: usize = 20_000;
+/// Largest `--request-timeout` accepted at start-up: one day.
+pub const MAX_REQUEST_TIMEOUT: Duration = Duration::from_secs(86_400);
+/// Largest `--body-limit` accepted at start-up: 1 GiB.
+pub const MAX_BODY_LIMIT: usize = 1 << 30;
+/// Largest `--max-samples` accepted at start-up: ten million samples are about 1.5 GB of JSON.
+pub const MAX_SAMPLES_LIMIT: usize = 10_000_000;
 
 /// What the service is built with.
 #[derive(Debug, Clone)]
@@ -154,7 +160,7 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
         (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
@@ -177,7 +183,8 @@ fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Re
     let lengths: Vec<f64> = plan.candidates.iter().filter_map(|c| c.path().map(|p| p.length)).collect();
     let total: usize =
         lengths.iter().map(|&l| crate::path::sample_count(l, step)).fold(0, usize::saturating_add);
-    if total <= limit {
+    // A saturated count is over any limit, even one set to usize::MAX by a library user.
+    if total <= limit && total < usize::MAX {
         return Ok(());
     }
     // sample_count(l, step) <= l / step + 2, so this step always fits.

@@ -78,6 +78,7 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
                         position_error: path.verification.position_error,
                         direction_error: path.verification.direction_error,
                         radius_error: path.verification.radius_error,
+                        length_error: path.verification.length_error,
                     });
                 }
                 Candidate::NotFound(_, reason) => dto.reason = Some(reason.to_string()),

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 
 use super::dto::{FieldError, PlanRequest, PoseDto, VehicleDto};
 use super::error::ApiError;
-use crate::model::{ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle};
+use crate::model::{End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle};
 
 /// A validated planning request.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +45,9 @@ impl TryFrom<PlanRequest> for PlanInput {
         let problem = Problem::new(start, goal, vehicle).map_err(|e| match e {
             ModelError::TooClose { distance, min_distance } => {
                 ApiError::InfeasibleDistance { distance, min_distance }
+            }
+            ModelError::OutOfRange { end: End::Start, .. } => {
+                ApiError::field("/start/position", e.to_string())
             }
             other => ApiError::field("/goal/position", other.to_string()),
         })?;

@@ -21,7 +21,7 @@
 use nalgebra::SMatrix;
 use nalgebra::{Matrix5, Unit, Vector3, Vector5, Vector6};
 
-use crate::model::{Problem, Vehicle};
+use crate::model::{Problem, RadiusLaw};
 
 /// Largest number of damped-Newton iterations spent on one seed.
 pub const MAX_ITERATIONS: usize = 60;
@@ -62,33 +62,6 @@ impl ArcBasis {
     }
 }
 
-/// The radius law in units of `r_v`.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct ScaledVehicle {
-    c: f64,
-    m: f64,
-}
-
-impl ScaledVehicle {
-    fn new(vehicle: &Vehicle) -> Self {
-        let (c, m) = vehicle.law();
-        Self { c: c / vehicle.vertical_radius(), m }
-    }
-
-    /// `r(s)/r_v` for `s = sin(psi)`.
-    #[inline]
-    pub fn radius(&self, s: f64) -> f64 {
-        self.c * (s + (self.m + s * s).sqrt())
-    }
-
-    /// `r(s)/r_v` and its derivative with respect to `s`.
-    #[inline]
-    fn radius_and_slope(&self, s: f64) -> (f64, f64) {
-        let q = (self.m + s * s).sqrt();
-        (self.c * (s + q), self.c * (1.0 + s / q))
-    }
-}
-
 /// `sin(psi)` of a plane with unit normal `u`.
 #[inline]
 pub(crate) fn sin_inclination(u: &Vector3<f64>) -> f64 {
@@ -109,7 +82,8 @@ pub(crate) struct Frame {
     pub d: Vector3<f64>,
     pub b1: ArcBasis,
     pub b2: ArcBasis,
-    pub vehicle: ScaledVehicle,
+    /// The vehicle's radius law in units of `r_v`.
+    pub vehicle: RadiusLaw,
 }
 
 impl Frame {
@@ -119,7 +93,7 @@ impl Frame {
             d: (problem.goal().position - problem.start().position) / rv,
             b1: ArcBasis::new(&problem.start().direction),
             b2: ArcBasis::new(&problem.goal().direction),
-            vehicle: ScaledVehicle::new(problem.vehicle()),
+            vehicle: problem.vehicle().law().scaled(rv),
         }
     }
 
@@ -151,7 +125,7 @@ struct ArcState {
 }
 
 #[inline]
-fn arc_state(basis: &ArcBasis, vehicle: &ScaledVehicle, a: f64, b: f64) -> ArcState {
+fn arc_state(basis: &ArcBasis, vehicle: &RadiusLaw, a: f64, b: f64) -> ArcState {
     let (n, u) = basis.normals(b);
     let s = sin_inclination(&u);
     let (r, dr_ds) = vehicle.radius_and_slope(s);
@@ -452,10 +426,15 @@ mod tests {
     #[test]
     fn scaled_radius_law_is_the_vehicle_law_over_r_v() {
         let v = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
-        let sv = ScaledVehicle::new(&v);
+        let sv = v.law().scaled(v.vertical_radius());
         for s in [0.0, 0.25, 0.5, 1.0] {
             let expected = v.radius_from_sin(s) / v.vertical_radius();
             assert!((sv.radius(s) - expected).abs() < 1e-14, "s = {s}");
+            // The slope against central differences of the law itself.
+            let h = 1e-6;
+            let numeric = (sv.radius(s + h) - sv.radius(s - h)) / (2.0 * h);
+            assert!((sv.radius_and_slope(s).1 - numeric).abs() < 1e-8, "slope at s = {s}");
+            assert_eq!(sv.radius_and_slope(s).0, sv.radius(s), "one law, one value at s = {s}");
         }
     }
 }

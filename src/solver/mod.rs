@@ -12,6 +12,10 @@
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
 //!    count. For each type the shortest verified root is reported.
 //!
+//! All of it happens in the problem's start-relative frame ([`Problem::relative_to_start`]): the
+//! answer cannot depend on where the problem sits, and the geometry is as exact far from the
+//! origin as at it. Only the verified paths are moved back into the caller's frame.
+//!
 //! # Degenerate inputs
 //! - Straight-line configuration (`v1 = v2 = (Xf - X0)/|Xf - X0|`): CSC1 is the straight segment,
 //!   both arcs of angle 0 and length 0 (reported with the radius of the least inclined plane through
@@ -56,16 +60,6 @@ pub enum ArcKind {
     Short,
     /// Turns by `2 pi - theta` in `[pi, 2 pi]`.
     Long,
-}
-
-impl ArcKind {
-    /// `"short"` or `"long"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Short => "short",
-            Self::Long => "long",
-        }
-    }
 }
 
 /// The four CSC candidate types, in the fixed order of MODEL.md.
@@ -167,6 +161,12 @@ impl Arc {
     }
 }
 
+impl Arc {
+    fn translated(&self, by: &Vector3<f64>) -> Self {
+        Self { center: self.center + by, start: self.start + by, end: self.end + by, ..*self }
+    }
+}
+
 /// The straight segment between the arcs' tangent points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Straight {
@@ -199,6 +199,27 @@ pub struct CscPath {
     pub residual: f64,
     /// Damped-Newton iterations the root took from its seed.
     pub iterations: usize,
+}
+
+impl CscPath {
+    /// The path built for `local` (a [`Problem::relative_to_start`]) moved into `problem`'s frame;
+    /// its ends are the problem's own start and goal positions, to the bit.
+    fn into_frame_of(self, problem: &Problem) -> Self {
+        let by = problem.start().position;
+        let mut path = Self {
+            initial: self.initial.translated(&by),
+            straight: Straight {
+                start: self.straight.start + by,
+                end: self.straight.end + by,
+                ..self.straight
+            },
+            final_arc: self.final_arc.translated(&by),
+            ..self
+        };
+        path.initial.start = problem.start().position;
+        path.final_arc.end = problem.goal().position;
+        path
+    }
 }
 
 /// Why a type has no path.
@@ -273,12 +294,13 @@ impl Plan {
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
-    let options = if off_line(problem) <= NEAR_COLLINEAR_ANGLE.sin() {
+    let local = problem.relative_to_start();
+    let options = if off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin() {
         SeedOptions::near_collinear()
     } else {
         SeedOptions::default()
     };
-    plan_with(problem, &options)
+    plan_local(problem, &local, &options)
 }
 
 /// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
@@ -296,6 +318,13 @@ fn off_line(problem: &Problem) -> f64 {
 /// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
 /// every configuration we have tested; it exists to test exactly that).
 pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
+    plan_local(problem, &problem.relative_to_start(), options)
+}
+
+/// [`plan_with`] for `problem`, solved, built and verified as `local` (its start-relative form);
+/// the found paths are then moved into `problem`'s frame.
+fn plan_local(original: &Problem, local: &Problem, options: &SeedOptions) -> Plan {
+    let problem = local;
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
     // The seed lists are kept per thread between plans, so planning does not allocate for them.
@@ -338,7 +367,7 @@ pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
     }
 
     let candidates = CscType::ALL.map(|kind| match best[kind.index()] {
-        Some(path) => Candidate::Found(path),
+        Some(path) => Candidate::Found(path.into_frame_of(original)),
         None => Candidate::NotFound(
             kind,
             failure[kind.index()].take().map_or(NoSolution::NoRoot, NoSolution::Unverified),

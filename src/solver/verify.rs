@@ -11,7 +11,7 @@ use nalgebra::{Rotation3, Vector3};
 use thiserror::Error;
 
 use super::{Arc, ArcKind, CscPath};
-use crate::model::Problem;
+use crate::model::{Problem, Vehicle};
 
 /// Position tolerance relative to the problem's size `|Xf - X0| + r_v`.
 pub const POSITION_REL_TOL: f64 = 1e-8;
@@ -19,8 +19,48 @@ pub const POSITION_REL_TOL: f64 = 1e-8;
 pub const DIRECTION_TOL: f64 = 1e-8;
 /// Radius-law tolerance relative to `r_v`.
 pub const RADIUS_REL_TOL: f64 = 1e-9;
-/// Slack for rounding in absolute coordinates, in units of the largest coordinate magnitude.
+/// Tolerance of the length bookkeeping (the pieces add up to the total), relative to the
+/// problem's size.
+pub const LENGTH_REL_TOL: f64 = 1e-12;
+/// Rounding slack, in units of the start-goal offset's largest component: a position near the goal
+/// carries a rounding error of a few ulps of it, and a direction computed from positions on an arc
+/// of radius `r` the same divided by `r`.
 pub const COORDINATE_ULPS: f64 = 64.0 * f64::EPSILON;
+/// How far past a half turn a short arc may turn, and how far short of it a long one, radians: an
+/// arc of exactly `pi` is both kinds.
+pub const ARC_KIND_SLACK: f64 = 1e-9;
+/// Tolerance of `sin(inclination)` against the axis' own inclination.
+pub const INCLINATION_TOL: f64 = 1e-12;
+
+/// The tolerances a path is held to. They depend on the problem's own scale (`|Xf - X0|`, the
+/// radii), never on where the problem sits: the path is checked relative to the start pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// Positions, metres.
+    pub position: f64,
+    /// Unit directions (norm of the difference).
+    pub direction: f64,
+    /// Each arc's radius against the radius law of its plane, metres.
+    pub radius: f64,
+    /// The pieces' lengths against the total, metres.
+    pub length: f64,
+}
+
+impl Tolerances {
+    /// The tolerances for `problem`.
+    pub fn for_problem(problem: &Problem) -> Self {
+        let vehicle = problem.vehicle();
+        let offset = problem.goal().position - problem.start().position;
+        let scale = problem.distance() + vehicle.vertical_radius();
+        let slack = COORDINATE_ULPS * offset.amax();
+        Self {
+            position: POSITION_REL_TOL * scale + slack,
+            direction: DIRECTION_TOL + slack / vehicle.horizontal_radius(),
+            radius: RADIUS_REL_TOL * vehicle.vertical_radius(),
+            length: LENGTH_REL_TOL * scale,
+        }
+    }
+}
 
 /// Largest deviations found when checking a path (all within tolerance for a reported path).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -31,13 +71,16 @@ pub struct Verification {
     pub direction_error: f64,
     /// Largest difference between an arc's radius and the radius law of its plane, metres.
     pub radius_error: f64,
+    /// Largest length mismatch (an arc's length against radius x angle, the pieces against the
+    /// total), metres.
+    pub length_error: f64,
 }
 
 /// The first check a path failed.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{part}: {what}: error {value:e} exceeds tolerance {tolerance:e}")]
 pub struct VerifyError {
-    /// Which piece of the path: `path`, `initial arc` or `final arc`.
+    /// Which piece of the path: `path`, `straight`, `initial arc` or `final arc`.
     pub part: &'static str,
     /// Which check failed.
     pub what: &'static str,
@@ -50,58 +93,40 @@ pub struct VerifyError {
 type R = Result<(), VerifyError>;
 
 struct Checker {
-    pos_tol: f64,
-    dir_tol: f64,
-    radius_tol: f64,
+    tol: Tolerances,
     found: Verification,
 }
 
-/// What a distance between two vectors measures, and so which tolerance and record it uses.
+/// What a deviation measures, and so which tolerance and record it uses.
 #[derive(Clone, Copy)]
 enum Measure {
     Position,
     Direction,
+    Length,
 }
 
 impl Checker {
     fn position(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
-        self.distance(Measure::Position, part, what, a, b)
+        self.scalar(Measure::Position, part, what, (a - b).norm())
     }
 
     fn direction(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
-        self.distance(Measure::Direction, part, what, a, b)
+        self.scalar(Measure::Direction, part, what, (a - b).norm())
     }
 
-    fn distance(
-        &mut self,
-        measure: Measure,
-        part: &'static str,
-        what: &'static str,
-        a: &Vector3<f64>,
-        b: &Vector3<f64>,
-    ) -> R {
-        let value = (a - b).norm();
+    fn scalar(&mut self, measure: Measure, part: &'static str, what: &'static str, value: f64) -> R {
         let (record, tolerance) = match measure {
-            Measure::Position => (&mut self.found.position_error, self.pos_tol),
-            Measure::Direction => (&mut self.found.direction_error, self.dir_tol),
+            Measure::Position => (&mut self.found.position_error, self.tol.position),
+            Measure::Direction => (&mut self.found.direction_error, self.tol.direction),
+            Measure::Length => (&mut self.found.length_error, self.tol.length),
         };
         *record = record.max(value);
         within(part, what, value, tolerance)
     }
-
-    fn scalar(
-        &mut self,
-        part: &'static str,
-        what: &'static str,
-        value: f64,
-        tolerance: f64,
-    ) -> Result<(), VerifyError> {
-        self.found.position_error = self.found.position_error.max(value);
-        within(part, what, value, tolerance)
-    }
 }
 
-fn within(part: &'static str, what: &'static str, value: f64, tolerance: f64) -> Result<(), VerifyError> {
+/// `Ok` when `value <= tolerance`; a NaN deviation fails.
+fn within(part: &'static str, what: &'static str, value: f64, tolerance: f64) -> R {
     if value <= tolerance { Ok(()) } else { Err(VerifyError { part, what, value, tolerance }) }
 }
 
@@ -110,54 +135,42 @@ fn direction_on(arc: &Arc, p: &Vector3<f64>) -> Vector3<f64> {
     arc.axis.cross(&(p - arc.center)) / arc.radius
 }
 
-/// Checks `path` against `problem`.
+/// `arc` moved by `-origin`.
+fn shifted(arc: &Arc, origin: &Vector3<f64>) -> Arc {
+    Arc { center: arc.center - origin, start: arc.start - origin, end: arc.end - origin, ..*arc }
+}
+
+/// Checks `path` against `problem`, relative to the problem's start (so that where the problem
+/// sits does not loosen or tighten anything), with [`Tolerances::for_problem`].
+///
+/// The solver builds and verifies paths with the start at the origin, where this is exact; a path
+/// given far from the origin carries the rounding of its own coordinates into the check.
 ///
 /// # Errors
-/// The first failed check: endpoints and their directions, tangent continuity at `P1` and `P2`,
-/// each arc's radius against the radius law of its plane, arc angles against the arc kinds, and
-/// that the lengths add up.
+/// The first failed check, in this order: the initial arc starts at the start; the initial arc
+/// itself (start one radius from the centre and in the plane of the axis, rotating its start by
+/// its angle gives its end, radius law, inclination, length, angle against its kind); it starts
+/// along `v1` and ends along the straight (tangency at `P1`); the straight starts where the
+/// initial arc ends, has a length that is not negative and ends at start + length x direction;
+/// the final arc starts where the straight ends; the final arc itself; it starts along the
+/// straight (tangency at `P2`) and ends along `v2` at the goal; the lengths add up.
 pub fn verify(problem: &Problem, path: &CscPath) -> Result<Verification, VerifyError> {
     let vehicle = problem.vehicle();
-    let scale = problem.distance() + vehicle.vertical_radius();
-    let coordinates =
-        [problem.start().position, problem.goal().position].iter().map(|p| p.amax()).fold(0.0, f64::max);
-    let slack = COORDINATE_ULPS * coordinates;
-    let mut c = Checker {
-        pos_tol: POSITION_REL_TOL * scale + slack,
-        dir_tol: DIRECTION_TOL + slack / vehicle.horizontal_radius(),
-        radius_tol: RADIUS_REL_TOL * vehicle.vertical_radius(),
-        found: Verification::default(),
-    };
+    let mut c = Checker { tol: Tolerances::for_problem(problem), found: Verification::default() };
+    let origin = problem.start().position;
+    let (initial, final_arc) = (shifted(&path.initial, &origin), shifted(&path.final_arc, &origin));
+    let (p1, p2) = (path.straight.start - origin, path.straight.end - origin);
+    let (x0, xf) = (Vector3::zeros(), problem.goal().position - origin);
     let (v1, v2) = (problem.start().direction.into_inner(), problem.goal().direction.into_inner());
     let x = path.straight.direction.into_inner();
 
-    c.position("path", "initial arc starts at the start", &path.initial.start, &problem.start().position)?;
-    check_arc(&mut c, vehicle, &path.initial, path.kind.initial(), "initial arc")?;
-    c.direction(
-        "path",
-        "initial arc starts along v1",
-        &direction_on(&path.initial, &path.initial.start),
-        &v1,
-    )?;
-    c.direction(
-        "path",
-        "initial arc ends along the straight",
-        &direction_on(&path.initial, &path.initial.end),
-        &x,
-    )?;
-    c.position(
-        "path",
-        "straight starts where the initial arc ends",
-        &path.straight.start,
-        &path.initial.end,
-    )?;
-    c.position(
-        "straight",
-        "ends at start + length * direction",
-        &path.straight.end,
-        &(path.straight.start + x * path.straight.length),
-    )?;
-    if path.straight.length < 0.0 {
+    c.position("path", "initial arc starts at the start", &initial.start, &x0)?;
+    check_arc(&mut c, vehicle, &initial, path.kind.initial(), "initial arc")?;
+    c.direction("path", "initial arc starts along v1", &direction_on(&initial, &initial.start), &v1)?;
+    c.direction("path", "initial arc ends along the straight", &direction_on(&initial, &initial.end), &x)?;
+    c.position("path", "straight starts where the initial arc ends", &p1, &initial.end)?;
+    // A negative length with a reversed direction would place the end correctly and fly backwards.
+    if path.straight.length.is_nan() || path.straight.length < 0.0 {
         return Err(VerifyError {
             part: "straight",
             what: "length is not negative",
@@ -165,60 +178,54 @@ pub fn verify(problem: &Problem, path: &CscPath) -> Result<Verification, VerifyE
             tolerance: 0.0,
         });
     }
-    c.position(
-        "path",
-        "final arc starts where the straight ends",
-        &path.final_arc.start,
-        &path.straight.end,
-    )?;
-    check_arc(&mut c, vehicle, &path.final_arc, path.kind.final_(), "final arc")?;
+    c.position("straight", "ends at start + length * direction", &p2, &(p1 + x * path.straight.length))?;
+    c.position("path", "final arc starts where the straight ends", &final_arc.start, &p2)?;
+    check_arc(&mut c, vehicle, &final_arc, path.kind.final_(), "final arc")?;
     c.direction(
         "path",
         "final arc starts along the straight",
-        &direction_on(&path.final_arc, &path.final_arc.start),
+        &direction_on(&final_arc, &final_arc.start),
         &x,
     )?;
-    c.direction("path", "final arc ends along v2", &direction_on(&path.final_arc, &path.final_arc.end), &v2)?;
-    c.position("path", "final arc ends at the goal", &path.final_arc.end, &problem.goal().position)?;
+    c.direction("path", "final arc ends along v2", &direction_on(&final_arc, &final_arc.end), &v2)?;
+    c.position("path", "final arc ends at the goal", &final_arc.end, &xf)?;
 
     let sum = path.initial.length + path.straight.length + path.final_arc.length;
-    c.scalar("path", "lengths add up", (sum - path.length).abs(), 1e-12 * scale)?;
+    c.scalar(Measure::Length, "path", "lengths add up", (sum - path.length).abs())?;
     Ok(c.found)
 }
 
-fn check_arc(
-    c: &mut Checker,
-    vehicle: &crate::model::Vehicle,
-    arc: &Arc,
-    kind: ArcKind,
-    name: &'static str,
-) -> Result<(), VerifyError> {
+/// Whether an arc turning by `angle` can be of `kind`: short arcs turn by at most `pi`, long ones
+/// by at least `pi` (each with [`ARC_KIND_SLACK`]), none by less than nothing or more than a full
+/// loop.
+pub fn angle_fits(kind: ArcKind, angle: f64) -> bool {
+    let (lo, hi) = match kind {
+        ArcKind::Short => (0.0, PI + ARC_KIND_SLACK),
+        ArcKind::Long => (PI - ARC_KIND_SLACK, TAU),
+    };
+    angle >= lo && angle <= hi
+}
+
+fn check_arc(c: &mut Checker, vehicle: &Vehicle, arc: &Arc, kind: ArcKind, name: &'static str) -> R {
     let radial = arc.start - arc.center;
-    c.scalar(name, "start is one radius from the centre", (radial.norm() - arc.radius).abs(), c.pos_tol)?;
-    c.scalar(name, "start lies in the plane of the axis", radial.dot(&arc.axis).abs(), c.pos_tol)?;
+    let off_circle = (radial.norm() - arc.radius).abs();
+    c.scalar(Measure::Position, name, "start is one radius from the centre", off_circle)?;
+    c.scalar(Measure::Position, name, "start lies in the plane of the axis", radial.dot(&arc.axis).abs())?;
     let end = Rotation3::from_axis_angle(&arc.axis, arc.angle) * radial + arc.center;
     c.position(name, "rotating start by angle gives end", &end, &arc.end)?;
 
     let s = arc.axis.x.hypot(arc.axis.y).min(1.0);
-    let law = vehicle.radius_from_sin(s);
-    let radius_error = (law - arc.radius).abs();
+    let radius_error = (vehicle.radius_from_sin(s) - arc.radius).abs();
     c.found.radius_error = c.found.radius_error.max(radius_error);
-    within(name, "radius is the radius law of its plane", radius_error, c.radius_tol)?;
-    within(name, "inclination matches the axis", (arc.inclination.sin() - s).abs(), 1e-12)?;
-    within(name, "length is radius * angle", (arc.length - arc.radius * arc.angle).abs(), c.pos_tol)?;
-
-    // Short arcs turn by at most pi, long ones by at least pi, none by more than a full loop.
-    let slack = 1e-9;
-    let (lo, hi) = match kind {
-        ArcKind::Short => (0.0, PI + slack),
-        ArcKind::Long => (PI - slack, TAU),
-    };
-    if !(arc.angle >= lo && arc.angle <= hi) {
+    within(name, "radius is the radius law of its plane", radius_error, c.tol.radius)?;
+    within(name, "inclination matches the axis", (arc.inclination.sin() - s).abs(), INCLINATION_TOL)?;
+    c.scalar(Measure::Length, name, "length is radius * angle", (arc.length - arc.radius * arc.angle).abs())?;
+    if !angle_fits(kind, arc.angle) {
         return Err(VerifyError {
             part: name,
             what: "angle fits the arc kind",
             value: arc.angle,
-            tolerance: hi,
+            tolerance: if kind == ArcKind::Short { PI + ARC_KIND_SLACK } else { PI - ARC_KIND_SLACK },
         });
     }
     Ok(())

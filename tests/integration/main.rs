@@ -1,6 +1,7 @@
 //! Integration tests, one binary (as zero2prod does): the solver against the oracle, its
 //! invariants and degenerate cases, and the HTTP service driven in-process and over a socket.
 
+mod cli_settings;
 mod common;
 mod http_errors;
 mod http_plan;
@@ -9,3 +10,5 @@ mod solver_degenerate;
 mod solver_dubins;
 mod solver_properties;
 mod solver_reference;
+mod solver_translation;
+mod solver_verifier;

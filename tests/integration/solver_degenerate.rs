@@ -256,12 +256,14 @@ fn near_full_loop_final_arc_is_found() {
 fn far_goals_find_every_type_up_to_the_distance_limit() {
     // Up to MAX_DISTANCE_RATIO r_v, where the cone that can hold a root is far narrower than a
     // grid cell and the straight-line seeds carry the search; every type exists and verifies.
+    // The poses sit at -d/2 and d/2 (halving is exact, so the goal is exactly d from the start):
+    // 9.9e6 r_v of this vehicle is 1.1e9 m, beyond the coordinate bound from a start at the origin.
     let v = paper_vehicle();
     let mut rng = Rng(9);
     for ratio in [50.0, 1e3, 1e5, 9.9e6] {
         for i in 0..10 {
             let d = rng.unit() * ratio * v.vertical_radius();
-            let p = problem(Vector3::zeros(), rng.unit(), d, rng.unit(), v);
+            let p = problem(-d / 2.0, rng.unit(), d / 2.0, rng.unit(), v);
             let plan = plan(&p);
             assert_sane(&p, &plan, &format!("far case {i} at {ratio} r_v"));
             for c in &plan.candidates {
