@@ -5,13 +5,22 @@
 //! - [`model`]: the vehicle and its radius law `r(psi)`, poses, the validated [`model::Problem`]. Pure.
 //! - [`solver`]: the four CSC candidates with verified geometry, and the optimal one. Pure.
 //! - [`path`]: evaluating and sampling a built path by arc length. Pure.
+//! - [`mission`]: routes through waypoints (free directions chosen) and pair-cost tables, composed
+//!   of plans. Pure, parallel with rayon, stopped by a [`deadline::Deadline`].
+//! - [`deadline`]: when long work must stop. Pure.
+//! - [`compute`]: the pool of compute threads that handlers hand heavy work to, with admission
+//!   control and cancellation.
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
 //! - [`openapi`]: the fixed parts of the OpenAPI document; the rest comes from the routes.
 //!
 //! Data flows one way: request -> DTO -> [`api::validate::PlanInput`] -> [`solver::plan`] ->
-//! [`solver::Plan`] -> response DTO.
+//! [`solver::Plan`] -> response DTO; for missions, request -> DTO -> [`mission::Mission`] ->
+//! [`compute::ComputePool`] running [`mission::route`] or [`mission::table`] -> response DTO.
 
 pub mod api;
+pub mod compute;
+pub mod deadline;
+pub mod mission;
 pub mod model;
 pub mod openapi;
 pub mod path;

@@ -30,6 +30,19 @@ struct Cli {
     /// Largest number of path samples in one response (over all four candidates).
     #[arg(long, env = "MAX_SAMPLES", default_value_t = api::DEFAULT_MAX_SAMPLES)]
     max_samples: usize,
+    /// Largest number of waypoints in one route.
+    #[arg(long, env = "MAX_WAYPOINTS", default_value_t = api::DEFAULT_MAX_WAYPOINTS)]
+    max_waypoints: usize,
+    /// Largest number of cells (n x n) in one table.
+    #[arg(long, env = "MAX_TABLE_CELLS", default_value_t = api::DEFAULT_MAX_TABLE_CELLS)]
+    max_table_cells: usize,
+    /// Compute threads for routes and tables; 0 means one per core.
+    #[arg(long, env = "COMPUTE_THREADS", default_value_t = 0)]
+    compute_threads: usize,
+    /// Compute jobs (routes, tables) queued or running at once; past it, requests get a 503 with
+    /// Retry-After.
+    #[arg(long, env = "COMPUTE_QUEUE", default_value_t = api::DEFAULT_COMPUTE_QUEUE)]
+    compute_queue: usize,
     /// Browser origins allowed by CORS, comma-separated (e.g. `https://gcs.example.org`). None by default.
     #[arg(long, env = "CORS_ORIGINS", value_delimiter = ',')]
     cors_origins: Vec<String>,
@@ -138,8 +151,17 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
             cli.body_limit
         ));
     }
-    if !(1..=api::MAX_SAMPLES_LIMIT).contains(&cli.max_samples) {
-        return Err(format!("--max-samples must be 1..={}, got {}", api::MAX_SAMPLES_LIMIT, cli.max_samples));
+    let ranges = [
+        ("--max-samples", cli.max_samples, 1, api::MAX_SAMPLES_LIMIT),
+        ("--max-waypoints", cli.max_waypoints, 2, api::MAX_WAYPOINTS_LIMIT),
+        ("--max-table-cells", cli.max_table_cells, 1, api::MAX_TABLE_CELLS_LIMIT),
+        ("--compute-threads", cli.compute_threads, 0, api::MAX_COMPUTE_LIMIT),
+        ("--compute-queue", cli.compute_queue, 1, api::MAX_COMPUTE_LIMIT),
+    ];
+    for (flag, value, lo, hi) in ranges {
+        if !(lo..=hi).contains(&value) {
+            return Err(format!("{flag} must be {lo}..={hi}, got {value}"));
+        }
     }
     let cors_origins = cli
         .cors_origins
@@ -152,6 +174,10 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         request_timeout: Duration::from_secs_f64(cli.request_timeout),
         cors_origins,
         max_samples: cli.max_samples,
+        max_waypoints: cli.max_waypoints,
+        max_table_cells: cli.max_table_cells,
+        compute_threads: cli.compute_threads,
+        compute_queue: cli.compute_queue,
     })
 }
 

@@ -327,6 +327,11 @@ pub fn unit_direction(v: Vector3<f64>) -> Result<Unit<Vector3<f64>>, ModelError>
     Ok(Unit::new_normalize(v / scale))
 }
 
+/// The largest coordinate of `position` in magnitude if it is beyond [`MAX_COORDINATE`].
+pub fn out_of_range(position: &Vector3<f64>) -> Option<f64> {
+    position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).filter(|c| c.abs() > MAX_COORDINATE)
+}
+
 /// A validated planning problem: the only way into the solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Problem {
@@ -356,8 +361,7 @@ impl Problem {
             return Err(ModelError::TooClose { distance, min_distance });
         }
         for (end, pose) in [(End::Start, &start), (End::Goal, &goal)] {
-            let coordinate = pose.position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs()));
-            if let Some(coordinate) = coordinate.filter(|c| c.abs() > MAX_COORDINATE) {
+            if let Some(coordinate) = out_of_range(&pose.position) {
                 return Err(ModelError::OutOfRange { end, coordinate });
             }
         }

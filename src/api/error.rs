@@ -10,6 +10,9 @@ use super::dto::{FieldError, ProblemDetails};
 /// Media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
+/// `Retry-After` of a 503 for an overloaded compute pool, seconds.
+pub const RETRY_AFTER_SECONDS: u32 = 1;
+
 /// A failed request.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ApiError {
@@ -36,6 +39,15 @@ pub enum ApiError {
     MethodNotAllowed(String),
     /// The request did not complete in time (503).
     Timeout,
+    /// The compute pool is at capacity; try again shortly (503 with `Retry-After`).
+    Overloaded,
+    /// No assignment of directions gives route leg `leg` a CSC path (422).
+    NoRoute {
+        /// The leg: waypoint `leg` to waypoint `leg + 1`.
+        leg: usize,
+        /// Whether both of the leg's directions were given (then no choice could have helped).
+        given: bool,
+    },
     /// Anything else with this status, such as a framework rejection (the generic problem for it).
     Status(StatusCode),
     /// A bug (500); the cause has been logged, the body reveals nothing.
@@ -54,12 +66,13 @@ impl ApiError {
             Self::MalformedJson(_) => StatusCode::BAD_REQUEST,
             Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            Self::Invalid(_) | Self::InfeasibleDistance { .. } | Self::TooManySamples(_) => {
-                StatusCode::UNPROCESSABLE_ENTITY
-            }
+            Self::Invalid(_)
+            | Self::InfeasibleDistance { .. }
+            | Self::TooManySamples(_)
+            | Self::NoRoute { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             Self::NotFound(_) => StatusCode::NOT_FOUND,
             Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
-            Self::Timeout => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Timeout | Self::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
             Self::Status(s) => *s,
             Self::Internal => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -122,6 +135,30 @@ impl ApiError {
                 "the request did not complete within the configured timeout".to_owned(),
                 vec![],
             ),
+            Self::Overloaded => (
+                "overloaded",
+                "The service is busy",
+                format!("every compute slot is taken; retry in {RETRY_AFTER_SECONDS} s"),
+                vec![],
+            ),
+            Self::NoRoute { leg, given } => {
+                let detail = if *given {
+                    format!(
+                        "no CSC path of any type joins waypoint {leg} to waypoint {} with their given directions",
+                        leg + 1
+                    )
+                } else {
+                    format!(
+                        "no choice of the free directions gives leg {leg} -> {} a CSC path; give other directions \
+                         or move a waypoint",
+                        leg + 1
+                    )
+                };
+                let errors = [*leg, leg + 1]
+                    .map(|i| FieldError { pointer: format!("/waypoints/{i}"), detail: detail.clone() })
+                    .to_vec();
+                ("no-path", "A leg has no path", detail, errors)
+            }
             Self::Status(status) => {
                 let title = status.canonical_reason().unwrap_or("Error");
                 ("http-error", title, format!("HTTP {}", status.as_u16()), vec![])
@@ -150,7 +187,12 @@ fn pointer_label(pointer: &str) -> &str {
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let body = serde_json::to_vec(&self.problem()).unwrap_or_else(|_| b"{}".to_vec());
-        (self.status(), [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body)
-            .into_response()
+        let mut response =
+            (self.status(), [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body)
+                .into_response();
+        if self == ApiError::Overloaded {
+            response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECONDS));
+        }
+        response
     }
 }

@@ -29,10 +29,17 @@ use tracing::Level;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use dto::{FieldError, Health, PlanRequest, PlanResponse, ProblemDetails};
+use dto::{
+    FieldError, Health, PlanRequest, PlanResponse, ProblemDetails, RouteRequest, RouteResponse, TableRequest,
+    TableResponse,
+};
 use error::{ApiError, PROBLEM_JSON};
 use extract::{BodyLimit, JsonBody};
 use validate::PlanInput;
+
+use crate::compute::{ComputeError, ComputePool};
+use crate::deadline::Deadline;
+use crate::mission::{RouteError, RouteOptions};
 
 /// Default request body limit: 1 MiB.
 pub const DEFAULT_BODY_LIMIT: usize = 1 << 20;
@@ -40,6 +47,18 @@ pub const DEFAULT_BODY_LIMIT: usize = 1 << 20;
 pub const DEFAULT_REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 /// Default cap on the number of samples in one response, over all candidates.
 pub const DEFAULT_MAX_SAMPLES: usize = 20_000;
+/// Default largest number of waypoints in one route.
+pub const DEFAULT_MAX_WAYPOINTS: usize = 100;
+/// Default largest number of cells (`n x n`) in one table: 100 poses.
+pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
+/// Default number of compute jobs (routes, tables) queued or running at once; past it, a 503.
+pub const DEFAULT_COMPUTE_QUEUE: usize = 64;
+/// Largest `--max-waypoints` accepted at start-up.
+pub const MAX_WAYPOINTS_LIMIT: usize = 10_000;
+/// Largest `--max-table-cells` accepted at start-up (a 1000-pose table, about a million plans).
+pub const MAX_TABLE_CELLS_LIMIT: usize = 1_000_000;
+/// Largest `--compute-queue` and `--compute-threads` accepted at start-up.
+pub const MAX_COMPUTE_LIMIT: usize = 4096;
 /// Largest `--request-timeout` accepted at start-up: one day.
 pub const MAX_REQUEST_TIMEOUT: Duration = Duration::from_secs(86_400);
 /// Largest `--body-limit` accepted at start-up: 1 GiB.
@@ -58,6 +77,14 @@ pub struct AppConfig {
     pub cors_origins: Vec<HeaderValue>,
     /// Largest number of samples one response may carry, over all candidates.
     pub max_samples: usize,
+    /// Largest number of waypoints in one route.
+    pub max_waypoints: usize,
+    /// Largest number of cells (`n x n`) in one table.
+    pub max_table_cells: usize,
+    /// Compute threads for routes and tables; 0 is one per core.
+    pub compute_threads: usize,
+    /// Compute jobs queued or running at once before requests get a 503 with `Retry-After`.
+    pub compute_queue: usize,
 }
 
 impl Default for AppConfig {
@@ -67,6 +94,10 @@ impl Default for AppConfig {
             request_timeout: DEFAULT_REQUEST_TIMEOUT,
             cors_origins: Vec::new(),
             max_samples: DEFAULT_MAX_SAMPLES,
+            max_waypoints: DEFAULT_MAX_WAYPOINTS,
+            max_table_cells: DEFAULT_MAX_TABLE_CELLS,
+            compute_threads: 0,
+            compute_queue: DEFAULT_COMPUTE_QUEUE,
         }
     }
 }
@@ -75,7 +106,25 @@ impl Default for AppConfig {
 #[derive(Debug)]
 struct AppState {
     max_samples: usize,
+    max_waypoints: usize,
+    max_table_cells: usize,
+    request_timeout: Duration,
+    pool: ComputePool,
     openapi_json: String,
+}
+
+impl AppState {
+    /// Runs `job` on the compute pool under the request's deadline.
+    async fn compute<T, F>(&self, job: F) -> Result<T, ApiError>
+    where
+        F: FnOnce(&Deadline) -> T + Send + 'static,
+        T: Send + 'static,
+    {
+        self.pool.run(Deadline::after(self.request_timeout), job).await.map_err(|e| match e {
+            ComputeError::Busy => ApiError::Overloaded,
+            ComputeError::Dropped => ApiError::Internal,
+        })
+    }
 }
 
 /// The OpenAPI document, built from the same routes the server serves.
@@ -93,6 +142,8 @@ pub fn openapi_json() -> String {
 fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
     OpenApiRouter::with_openapi(crate::openapi::base())
         .routes(routes!(plan))
+        .routes(routes!(route))
+        .routes(routes!(table))
         .routes(routes!(healthz))
         .split_for_parts()
 }
@@ -100,7 +151,16 @@ fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
 /// The whole service: routes, docs, and middleware.
 pub fn app(config: &AppConfig) -> Router {
     let (routes, _) = routes_and_doc();
-    let state = Arc::new(AppState { max_samples: config.max_samples, openapi_json: openapi_json() });
+    let pool =
+        ComputePool::new(config.compute_threads, config.compute_queue).expect("the compute threads start");
+    let state = Arc::new(AppState {
+        max_samples: config.max_samples,
+        max_waypoints: config.max_waypoints,
+        max_table_cells: config.max_table_cells,
+        request_timeout: config.request_timeout,
+        pool,
+        openapi_json: openapi_json(),
+    });
     let routes = routes
         .route("/openapi.json", axum::routing::get(openapi_document))
         .with_state(state)
@@ -178,6 +238,113 @@ async fn plan(
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 
+/// The shortest route through waypoints, with the free directions chosen.
+///
+/// Each waypoint without a `direction` gets the one that makes the route shortest: the service
+/// searches the level directions at 16 azimuths (and the chord through the neighbours) over the
+/// whole route by dynamic programming, then refines each chosen direction in azimuth and climb.
+/// Each leg is the optimal candidate `/v1/plan` gives for its two waypoints and their directions.
+#[utoipa::path(
+    post,
+    path = "/v1/route",
+    tag = "missions",
+    request_body(content = RouteRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The route: total length, the direction at every waypoint, and one verified path per leg", body = RouteResponse),
+        (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
+    )
+)]
+async fn route(
+    State(state): State<Arc<AppState>>,
+    JsonBody(req): JsonBody<RouteRequest>,
+) -> Result<Response, ApiError> {
+    let input = validate::route_input(req, state.max_waypoints)?;
+    let max_samples = state.max_samples;
+    let body = state
+        .compute(move |deadline| {
+            let route = crate::mission::route(&input.mission, &RouteOptions::default(), deadline).map_err(
+                |e| match e {
+                    RouteError::NoPath { leg } => {
+                        let given = |i: usize| input.mission.waypoints()[i].direction.is_some();
+                        ApiError::NoRoute { leg, given: given(leg) && given(leg + 1) }
+                    }
+                    RouteError::Stopped(_) => ApiError::Timeout,
+                },
+            )?;
+            if let Some(step) = input.sample_step {
+                let count = response::route_sample_count(&route, step);
+                if count > max_samples || count == usize::MAX {
+                    return Err(too_many_samples(
+                        step,
+                        count,
+                        max_samples,
+                        route.length,
+                        route.legs.len() + 1,
+                    ));
+                }
+            }
+            Ok(serde_json::to_vec(&response::route_response(&input, &route)).expect("a route serialises"))
+        })
+        .await??;
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
+}
+
+/// Optimal lengths between every ordered pair of poses.
+///
+/// `lengths[i][j]` is the optimal length `/v1/plan` gives from pose `i` to pose `j`, and
+/// `optimal[i][j]` its type; both are null on the diagonal, for pairs no farther apart than
+/// `4 r_v` (or farther than `1e7 r_v`), and where no candidate type exists.
+#[utoipa::path(
+    post,
+    path = "/v1/table",
+    tag = "missions",
+    request_body(content = TableRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The n x n tables of optimal lengths and types", body = TableResponse),
+        (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: no poses, more than --max-table-cells cells (pointer /poses), or a bad field", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
+    )
+)]
+async fn table(
+    State(state): State<Arc<AppState>>,
+    JsonBody(req): JsonBody<TableRequest>,
+) -> Result<Response, ApiError> {
+    let input = validate::table_input(req, state.max_table_cells)?;
+    let body = state
+        .compute(move |deadline| {
+            let table = crate::mission::table(&input.poses, &input.vehicle, deadline)
+                .map_err(|_| ApiError::Timeout)?;
+            Ok::<_, ApiError>(
+                serde_json::to_vec(&response::table_response(&table, &input.vehicle))
+                    .expect("a table serialises"),
+            )
+        })
+        .await??;
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
+}
+
+/// The 422 for a `sample_step` that gives `total` samples over paths of `length` metres in all,
+/// made of `pieces` sampled pieces, more than `limit`.
+fn too_many_samples(step: f64, total: usize, limit: usize, length: f64, pieces: usize) -> ApiError {
+    // sample_count(l, step) <= l / step + 2 for each piece, so this step always fits.
+    let budget = limit.saturating_sub(2 * pieces).max(1) as f64;
+    let smallest = length / budget;
+    ApiError::TooManySamples(FieldError {
+        pointer: "/sample_step".into(),
+        detail: format!(
+            "sample_step {step} m would give {total} samples, more than the limit of {limit}; use sample_step >= \
+             {smallest:.6} m"
+        ),
+    })
+}
+
 /// Refuses a `sample_step` that would put more than `limit` samples in the response.
 fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Result<(), ApiError> {
     let lengths: Vec<f64> = plan.candidates.iter().filter_map(|c| c.path().map(|p| p.length)).collect();
@@ -187,16 +354,7 @@ fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Re
     if total <= limit && total < usize::MAX {
         return Ok(());
     }
-    // sample_count(l, step) <= l / step + 2, so this step always fits.
-    let budget = limit.saturating_sub(2 * lengths.len()).max(1) as f64;
-    let smallest = lengths.iter().sum::<f64>() / budget;
-    Err(ApiError::TooManySamples(FieldError {
-        pointer: "/sample_step".into(),
-        detail: format!(
-            "sample_step {step} m would give {total} samples over the found candidates, more than the limit \
-             of {limit}; use sample_step >= {smallest:.6} m"
-        ),
-    }))
+    Err(too_many_samples(step, total, limit, lengths.iter().sum(), lengths.len()))
 }
 
 /// Liveness: the process is up and serving.

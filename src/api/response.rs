@@ -1,12 +1,14 @@
 //! Domain result -> response DTO.
 
 use super::dto::{
-    ArcDto, ArcKindDto, CandidateDto, CandidateId, PlanResponse, SampleDto, StraightDto, TurnRadiusDto,
-    VerificationDto,
+    ArcDto, ArcKindDto, CandidateDto, CandidateId, LegDto, PlanResponse, RouteResponse, RouteSampleDto,
+    SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
 };
-use super::validate::PlanInput;
+use super::validate::{PlanInput, RouteInput};
+use crate::mission::{Route, Table};
+use crate::model::Vehicle;
 use crate::path::sample;
-use crate::solver::{Arc, ArcKind, Candidate, CscType, Plan};
+use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan};
 
 impl From<CscType> for CandidateId {
     fn from(k: CscType) -> Self {
@@ -51,19 +53,9 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
         .iter()
         .map(|c| {
             let kind = c.kind();
-            let mut dto = CandidateDto::bare(kind.into(), kind.initial().into(), kind.final_().into());
             match c {
                 Candidate::Found(path) => {
-                    dto.found = true;
-                    dto.length = Some(path.length);
-                    dto.initial_turn = Some((&path.initial).into());
-                    dto.straight = Some(StraightDto {
-                        start: path.straight.start.into(),
-                        end: path.straight.end.into(),
-                        direction: path.straight.direction.into_inner().into(),
-                        length: path.straight.length,
-                    });
-                    dto.final_turn = Some((&path.final_arc).into());
+                    let mut dto = found_candidate(path);
                     dto.samples = input.sample_step.map(|step| {
                         sample(path, problem, step)
                             .into_iter()
@@ -74,26 +66,116 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
                             })
                             .collect()
                     });
-                    dto.verification = Some(VerificationDto {
-                        position_error: path.verification.position_error,
-                        direction_error: path.verification.direction_error,
-                        radius_error: path.verification.radius_error,
-                        length_error: path.verification.length_error,
-                    });
+                    dto
                 }
-                Candidate::NotFound(_, reason) => dto.reason = Some(reason.to_string()),
+                Candidate::NotFound(_, reason) => {
+                    let mut dto =
+                        CandidateDto::bare(kind.into(), kind.initial().into(), kind.final_().into());
+                    dto.reason = Some(reason.to_string());
+                    dto
+                }
             }
-            dto
         })
         .collect();
     PlanResponse {
         optimal: plan.optimal.map(Into::into),
         distance: problem.distance(),
         min_distance: problem.min_distance(),
-        turn_radius: TurnRadiusDto {
-            horizontal: problem.vehicle().horizontal_radius(),
-            vertical: problem.vehicle().vertical_radius(),
-        },
+        turn_radius: turn_radius(problem.vehicle()),
         candidates,
+    }
+}
+
+/// A found candidate with its geometry and verification, without samples.
+pub fn found_candidate(path: &CscPath) -> CandidateDto {
+    let kind = path.kind;
+    let mut dto = CandidateDto::bare(kind.into(), kind.initial().into(), kind.final_().into());
+    dto.found = true;
+    dto.length = Some(path.length);
+    dto.initial_turn = Some((&path.initial).into());
+    dto.straight = Some(StraightDto {
+        start: path.straight.start.into(),
+        end: path.straight.end.into(),
+        direction: path.straight.direction.into_inner().into(),
+        length: path.straight.length,
+    });
+    dto.final_turn = Some((&path.final_arc).into());
+    dto.verification = Some(VerificationDto {
+        position_error: path.verification.position_error,
+        direction_error: path.verification.direction_error,
+        radius_error: path.verification.radius_error,
+        length_error: path.verification.length_error,
+    });
+    dto
+}
+
+fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
+    TurnRadiusDto { horizontal: vehicle.horizontal_radius(), vertical: vehicle.vertical_radius() }
+}
+
+/// The response for `route` of `input`.
+pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
+    let legs = route
+        .legs
+        .iter()
+        .enumerate()
+        .map(|(i, leg)| {
+            let path = leg.path();
+            LegDto {
+                from: i,
+                to: i + 1,
+                optimal: path.kind.into(),
+                length: path.length,
+                candidate: found_candidate(path),
+            }
+        })
+        .collect();
+    RouteResponse {
+        length: route.length,
+        directions: route.directions.iter().map(|d| d.into_inner().into()).collect(),
+        legs,
+        turn_radius: turn_radius(input.mission.vehicle()),
+        samples: input.sample_step.map(|step| route_samples(route, step)),
+    }
+}
+
+/// Samples every `step` metres along each leg, from each leg's first waypoint; a waypoint between
+/// two legs is the first sample of the second, and the route ends with its last waypoint exactly.
+fn route_samples(route: &Route, step: f64) -> Vec<RouteSampleDto> {
+    let mut out = Vec::with_capacity(route_sample_count(route, step));
+    let mut offset = 0.0;
+    let last = route.legs.len() - 1;
+    for (i, leg) in route.legs.iter().enumerate() {
+        let path = leg.path();
+        let samples = sample(path, &leg.problem, step);
+        let keep = if i == last { samples.len() } else { samples.len() - 1 };
+        out.extend(samples[..keep].iter().map(|p| RouteSampleDto {
+            s: offset + p.s,
+            leg: i,
+            position: p.position.into(),
+            direction: p.direction.into(),
+        }));
+        offset += path.length;
+    }
+    out
+}
+
+/// How many samples [`route_response`] gives at `step` (saturating).
+pub fn route_sample_count(route: &Route, step: f64) -> usize {
+    let per_leg = route.legs.iter().map(|l| crate::path::sample_count(l.path().length, step));
+    // Every leg but the last leaves its end waypoint to the next.
+    per_leg.fold(0usize, usize::saturating_add).saturating_sub(route.legs.len() - 1)
+}
+
+/// The response for a table.
+pub fn table_response(table: &Table, vehicle: &Vehicle) -> TableResponse {
+    TableResponse {
+        lengths: table.cells.iter().map(|row| row.iter().map(|c| c.map(|(l, _)| l)).collect()).collect(),
+        optimal: table
+            .cells
+            .iter()
+            .map(|row| row.iter().map(|c| c.map(|(_, k)| k.into())).collect())
+            .collect(),
+        turn_radius: turn_radius(vehicle),
     }
 }

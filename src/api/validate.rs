@@ -5,9 +5,10 @@
 
 use nalgebra::Vector3;
 
-use super::dto::{FieldError, PlanRequest, PoseDto, VehicleDto};
+use super::dto::{FieldError, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto};
 use super::error::ApiError;
-use crate::model::{End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle};
+use crate::mission::{Mission, Waypoint};
+use crate::model::{End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction};
 
 /// A validated planning request.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,16 +27,7 @@ impl TryFrom<PlanRequest> for PlanInput {
         let start = pose(&req.start, "/start", &mut errors);
         let goal = pose(&req.goal, "/goal", &mut errors);
         let vehicle = vehicle(&req.vehicle, &mut errors);
-        let sample_step = match req.sample_step {
-            Some(step) if !(step.is_finite() && step > 0.0) => {
-                errors.push(FieldError {
-                    pointer: "/sample_step".into(),
-                    detail: format!("sample_step must be a finite number of metres > 0, got {step}"),
-                });
-                None
-            }
-            step => step,
-        };
+        let sample_step = sample_step(req.sample_step, &mut errors);
         let (Some(start), Some(goal), Some(vehicle)) = (start, goal, vehicle) else {
             return Err(ApiError::Invalid(errors));
         };
@@ -55,6 +47,156 @@ impl TryFrom<PlanRequest> for PlanInput {
     }
 }
 
+/// A validated route request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteInput {
+    /// The waypoints and the vehicle, every leg feasible whatever its directions.
+    pub mission: Mission,
+    /// Sampling step in metres, if samples were asked for (finite, > 0).
+    pub sample_step: Option<f64>,
+}
+
+/// Validates a route request with at most `max_waypoints` waypoints.
+///
+/// # Errors
+/// [`ApiError::Invalid`] with every offending field: the waypoint count (`/waypoints`), each bad
+/// position or direction, the vehicle, `sample_step`, and each consecutive pair no farther apart
+/// than `4 r_v` (or beyond `1e7 r_v`) at the second waypoint's `position`.
+pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput, ApiError> {
+    let mut errors = Vec::new();
+    let count = req.waypoints.len();
+    if !(2..=max_waypoints).contains(&count) {
+        errors.push(FieldError {
+            pointer: "/waypoints".into(),
+            detail: format!("a route needs 2 to {max_waypoints} waypoints, got {count}"),
+        });
+    }
+    let waypoints: Vec<Option<Waypoint>> = req
+        .waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let at = format!("/waypoints/{i}");
+            let position = position(&w.position, &at, &mut errors);
+            let direction = match &w.direction {
+                Some(d) => direction(d, &at, &mut errors).map(Some),
+                None => Some(None),
+            };
+            Some(Waypoint { position: position?, direction: direction? })
+        })
+        .collect();
+    let vehicle = vehicle(&req.vehicle, &mut errors);
+    let sample_step = sample_step(req.sample_step, &mut errors);
+    let (Some(waypoints), Some(vehicle), true) =
+        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, errors.is_empty())
+    else {
+        return Err(ApiError::Invalid(errors));
+    };
+    let mission = Mission::new(waypoints, vehicle).map_err(|legs| {
+        ApiError::Invalid(
+            legs.iter()
+                .map(|e| FieldError {
+                    pointer: format!("/waypoints/{}/position", e.waypoint()),
+                    detail: format!("leg {} -> {}: {}", e.leg, e.leg + 1, e.error),
+                })
+                .collect(),
+        )
+    })?;
+    Ok(RouteInput { mission, sample_step })
+}
+
+/// A validated table request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableInput {
+    /// The poses, at least one, every coordinate in range.
+    pub poses: Vec<Pose>,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+}
+
+/// Validates a table request of at most `max_cells` cells (`n x n`).
+///
+/// # Errors
+/// [`ApiError::Invalid`] with every offending field: the pose count or table size (`/poses`),
+/// each bad position or direction, the vehicle.
+pub fn table_input(req: TableRequest, max_cells: usize) -> Result<TableInput, ApiError> {
+    let mut errors = Vec::new();
+    let n = req.poses.len();
+    let cells = n.saturating_mul(n);
+    if n == 0 || cells > max_cells {
+        errors.push(FieldError {
+            pointer: "/poses".into(),
+            detail: format!(
+                "a table of {n} poses has {cells} cells; the service computes 1 to {max_cells} cells (at most {} \
+                 poses)",
+                max_cells.isqrt()
+            ),
+        });
+    }
+    let poses: Vec<Option<Pose>> = req
+        .poses
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let at = format!("/poses/{i}");
+            let position = position(&p.position, &at, &mut errors);
+            let direction = direction(&p.direction, &at, &mut errors);
+            Some(Pose { position: position?, direction: direction? })
+        })
+        .collect();
+    let vehicle = vehicle(&req.vehicle, &mut errors);
+    match (poses.into_iter().collect::<Option<Vec<_>>>(), vehicle, errors.is_empty()) {
+        (Some(poses), Some(vehicle), true) => Ok(TableInput { poses, vehicle }),
+        _ => Err(ApiError::Invalid(errors)),
+    }
+}
+
+/// A finite position within the coordinate bound, or a field error at `{at}/position`.
+fn position(v: &Vec3, at: &str, errors: &mut Vec<FieldError>) -> Option<Vector3<f64>> {
+    let position = Vector3::from(v.0);
+    let detail = if !position.iter().all(|c| c.is_finite()) {
+        "position must be three finite numbers (metres)".to_owned()
+    } else if let Some(coordinate) = out_of_range(&position) {
+        ModelError::OutOfRange { end: End::Start, coordinate }.to_string()
+    } else {
+        return Some(position);
+    };
+    errors.push(FieldError { pointer: format!("{at}/position"), detail });
+    None
+}
+
+/// A direction normalised, or a field error at `{at}/direction`.
+fn direction(v: &Vec3, at: &str, errors: &mut Vec<FieldError>) -> Option<nalgebra::Unit<Vector3<f64>>> {
+    match unit_direction(Vector3::from(v.0)) {
+        Ok(d) => Some(d),
+        Err(e) => {
+            errors.push(FieldError { pointer: format!("{at}/direction"), detail: direction_detail(&e) });
+            None
+        }
+    }
+}
+
+fn direction_detail(e: &ModelError) -> String {
+    match e {
+        ModelError::Direction(norm) if norm.is_nan() => "direction must be three finite numbers".to_owned(),
+        other => format!("{other} (any such vector is normalised)"),
+    }
+}
+
+/// `sample_step` if absent or a finite positive number of metres; otherwise a field error.
+fn sample_step(step: Option<f64>, errors: &mut Vec<FieldError>) -> Option<f64> {
+    match step {
+        Some(step) if !(step.is_finite() && step > 0.0) => {
+            errors.push(FieldError {
+                pointer: "/sample_step".into(),
+                detail: format!("sample_step must be a finite number of metres > 0, got {step}"),
+            });
+            None
+        }
+        step => step,
+    }
+}
+
 fn pose(dto: &PoseDto, at: &str, errors: &mut Vec<FieldError>) -> Option<Pose> {
     let position = Vector3::from(dto.position.0);
     let direction = Vector3::from(dto.direction.0);
@@ -68,15 +210,7 @@ fn pose(dto: &PoseDto, at: &str, errors: &mut Vec<FieldError>) -> Option<Pose> {
             None
         }
         Err(e) => {
-            errors.push(FieldError {
-                pointer: format!("{at}/direction"),
-                detail: match e {
-                    ModelError::Direction(norm) if norm.is_nan() => {
-                        "direction must be three finite numbers".to_owned()
-                    }
-                    other => format!("{other} (any such vector is normalised)"),
-                },
-            });
+            errors.push(FieldError { pointer: format!("{at}/direction"), detail: direction_detail(&e) });
             None
         }
     }

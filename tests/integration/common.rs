@@ -174,3 +174,74 @@ pub fn problem(
 pub fn paper_vehicle() -> Vehicle {
     Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap()
 }
+
+/// The radius law `r(psi)` written as MODEL.md prints it, for a vehicle `(va, eta, g)`: independent
+/// of the service's cancellation-free form.
+pub fn textbook_law(va: f64, eta: f64, g: f64) -> impl Fn(f64) -> f64 {
+    move |sin_psi: f64| va * va / (g * (-sin_psi + (eta * eta + sin_psi * sin_psi - 1.0).sqrt()))
+}
+
+/// The paper's vehicle's radius law, for [`check_arc`].
+pub fn paper_law(sin_psi: f64) -> f64 {
+    textbook_law(15.0, 1.2002, 9.81)(sin_psi)
+}
+
+/// Independent check of one arc object of a response against API.md's definition: unit axis,
+/// angle and inclination in range, length = radius x angle, rotating `start` about `axis` through
+/// `center` by `angle` gives `end` (Rodrigues, written out here), the flight directions at both
+/// ends, and the radius equal to `law(sin(inclination))`.
+pub fn check_arc(
+    arc: &Value,
+    start_dir: &Vector3<f64>,
+    end_dir: &Vector3<f64>,
+    law: &dyn Fn(f64) -> f64,
+    what: &str,
+) {
+    let center = vec3(&arc["center"]);
+    let axis = vec3(&arc["axis"]);
+    let (start, end) = (vec3(&arc["start"]), vec3(&arc["end"]));
+    let radius = arc["radius"].as_f64().unwrap();
+    let angle = arc["angle"].as_f64().unwrap();
+    let inclination = arc["inclination"].as_f64().unwrap();
+    assert!((axis.norm() - 1.0).abs() < 1e-12, "{what}: axis norm {}", axis.norm());
+    assert!((0.0..=std::f64::consts::TAU).contains(&angle), "{what}: angle {angle}");
+    assert!((0.0..=std::f64::consts::FRAC_PI_2).contains(&inclination), "{what}: inclination {inclination}");
+    let length = arc["length"].as_f64().unwrap();
+    assert!((length - radius * angle).abs() <= 1e-9 * length.max(1.0), "{what}: length {length}");
+    let w = start - center;
+    let rotated =
+        center + w * angle.cos() + axis.cross(&w) * angle.sin() + axis * axis.dot(&w) * (1.0 - angle.cos());
+    assert!((rotated - end).norm() < 1e-6, "{what}: rotated start {rotated:?} != end {end:?}");
+    let dir_at = |p: &Vector3<f64>| axis.cross(&(p - center)) / radius;
+    assert!((dir_at(&start) - start_dir).norm() < 1e-6, "{what}: direction at start");
+    assert!((dir_at(&end) - end_dir).norm() < 1e-6, "{what}: direction at end");
+    let expected = law(inclination.sin());
+    assert!((radius - expected).abs() <= 1e-9 * expected, "{what}: radius {radius}, law {expected}");
+}
+
+/// Independent check of a found candidate of a response from `(x0, v1)` to `(xf, v2)`: both arcs
+/// ([`check_arc`]), the ends at the poses, the straight joining the tangent points along its
+/// direction, and the lengths adding up.
+pub fn check_candidate(
+    c: &Value,
+    (x0, v1): (Vector3<f64>, Vector3<f64>),
+    (xf, v2): (Vector3<f64>, Vector3<f64>),
+    law: &dyn Fn(f64) -> f64,
+    what: &str,
+) {
+    let straight = &c["straight"];
+    let x = vec3(&straight["direction"]);
+    assert!((x.norm() - 1.0).abs() < 1e-12, "{what}: straight direction");
+    check_arc(&c["initial_turn"], &v1, &x, law, &format!("{what} initial"));
+    check_arc(&c["final_turn"], &x, &v2, law, &format!("{what} final"));
+    assert!((vec3(&c["initial_turn"]["start"]) - x0).norm() < 1e-9, "{what}: starts at the start");
+    assert!((vec3(&c["final_turn"]["end"]) - xf).norm() < 1e-9, "{what}: ends at the goal");
+    let (p1, p2) = (vec3(&straight["start"]), vec3(&straight["end"]));
+    assert!((p1 - vec3(&c["initial_turn"]["end"])).norm() < 1e-9, "{what}: P1");
+    assert!((p2 - vec3(&c["final_turn"]["start"])).norm() < 1e-9, "{what}: P2");
+    let l = straight["length"].as_f64().unwrap();
+    assert!((p1 + x * l - p2).norm() < 1e-6, "{what}: the straight runs from P1 along its direction to P2");
+    let sum = c["initial_turn"]["length"].as_f64().unwrap() + l + c["final_turn"]["length"].as_f64().unwrap();
+    let length = c["length"].as_f64().unwrap();
+    assert!((sum - length).abs() <= 1e-9 * length, "{what}: pieces {sum} against length {length}");
+}

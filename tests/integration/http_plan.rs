@@ -4,35 +4,9 @@ use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
-use crate::common::{app, figure4, plan, reference_cases, send, v3};
+use crate::common::{app, check_arc, figure4, paper_law, plan, reference_cases, send, v3};
 
 const PAPER_LENGTHS: [f64; 4] = [742.1491, 1277.2233, 1367.9058, 1840.7200];
-
-/// Independent check of one arc object against API.md's definition.
-fn check_arc(arc: &Value, start_dir: &Vector3<f64>, end_dir: &Vector3<f64>, what: &str) {
-    let center = v3(&arc["center"]);
-    let axis = v3(&arc["axis"]);
-    let (start, end) = (v3(&arc["start"]), v3(&arc["end"]));
-    let radius = arc["radius"].as_f64().unwrap();
-    let angle = arc["angle"].as_f64().unwrap();
-    let inclination = arc["inclination"].as_f64().unwrap();
-    assert_relative_eq!(axis.norm(), 1.0, epsilon = 1e-12);
-    assert!((0.0..=std::f64::consts::TAU).contains(&angle), "{what}: angle {angle}");
-    assert!((0.0..=std::f64::consts::FRAC_PI_2).contains(&inclination), "{what}: inclination {inclination}");
-    assert_relative_eq!(arc["length"].as_f64().unwrap(), radius * angle, epsilon = 1e-9);
-    // Rotating start about axis through center by angle gives end (Rodrigues, written out here).
-    let w = start - center;
-    let rotated =
-        center + w * angle.cos() + axis.cross(&w) * angle.sin() + axis * axis.dot(&w) * (1.0 - angle.cos());
-    assert!((rotated - end).norm() < 1e-6, "{what}: rotated start {rotated:?} != end {end:?}");
-    let dir_at = |p: &Vector3<f64>| axis.cross(&(p - center)) / radius;
-    assert!((dir_at(&start) - start_dir).norm() < 1e-6, "{what}: direction at start");
-    assert!((dir_at(&end) - end_dir).norm() < 1e-6, "{what}: direction at end");
-    // The radius is the radius law of the arc's own plane (paper vehicle).
-    let s = inclination.sin();
-    let law = 15.0f64.powi(2) / (9.81 * (-s + (1.2002f64.powi(2) + s * s - 1.0).sqrt()));
-    assert_relative_eq!(radius, law, max_relative = 1e-9);
-}
 
 #[tokio::test]
 async fn healthz_answers_ok() {
@@ -77,8 +51,8 @@ async fn the_paper_example_matches_the_contract_field_by_field() {
         let straight = &c["straight"];
         let x = v3(&straight["direction"]);
         assert_relative_eq!(x.norm(), 1.0, epsilon = 1e-12);
-        check_arc(&c["initial_turn"], &v1, &x, &format!("{id} initial"));
-        check_arc(&c["final_turn"], &x, &v2, &format!("{id} final"));
+        check_arc(&c["initial_turn"], &v1, &x, &paper_law, &format!("{id} initial"));
+        check_arc(&c["final_turn"], &x, &v2, &paper_law, &format!("{id} final"));
         assert_eq!(v3(&c["initial_turn"]["start"]), Vector3::zeros(), "{id}: starts at the start");
         assert_eq!(v3(&c["final_turn"]["end"]), Vector3::new(300.0, 400.0, 500.0), "{id}: ends at the goal");
         assert!((v3(&straight["start"]) - v3(&c["initial_turn"]["end"])).norm() < 1e-9, "{id}: P1");

@@ -4,6 +4,7 @@
 mod cli_settings;
 mod common;
 mod http_errors;
+mod http_missions;
 mod http_plan;
 mod http_socket;
 mod solver_degenerate;

@@ -1,0 +1,65 @@
+//! When long work must stop: a point in time and a cancellation flag, checked between units of
+//! work (plans), never inside one.
+//!
+//! Pure: reading the clock is the only thing it does. The compute pool sets the flag when the
+//! request that asked for the work is gone (its timeout fired or its client left), so work that
+//! nobody waits for stops within one plan.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// A deadline with a cancellation flag.
+#[derive(Debug, Clone)]
+pub struct Deadline {
+    at: Option<Instant>,
+    cancelled: Arc<AtomicBool>,
+}
+
+/// The work was stopped: its deadline passed or it was cancelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the work was stopped at its deadline")]
+pub struct Stopped;
+
+impl Deadline {
+    /// A deadline that never passes (until cancelled).
+    pub fn never() -> Self {
+        Self { at: None, cancelled: Arc::new(AtomicBool::new(false)) }
+    }
+
+    /// A deadline `after` from now.
+    pub fn after(after: Duration) -> Self {
+        Self { at: Instant::now().checked_add(after), cancelled: Arc::new(AtomicBool::new(false)) }
+    }
+
+    /// Stops the work from now on.
+    pub fn cancel(&self) {
+        self.cancelled.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the work should stop.
+    pub fn expired(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed) || self.at.is_some_and(|at| Instant::now() >= at)
+    }
+
+    /// `Err(Stopped)` when the work should stop: for `?` between units of work.
+    pub fn check(&self) -> Result<(), Stopped> {
+        if self.expired() { Err(Stopped) } else { Ok(()) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_deadline_expires_when_its_time_passes_or_when_cancelled() {
+        assert!(!Deadline::never().expired());
+        assert!(Deadline::after(Duration::ZERO).expired());
+        let d = Deadline::after(Duration::from_secs(3600));
+        assert_eq!(d.check(), Ok(()));
+        d.clone().cancel();
+        assert_eq!(d.check(), Err(Stopped), "a clone shares the flag");
+        assert!(!Deadline::after(Duration::MAX).expired(), "an unrepresentable instant is never");
+    }
+}

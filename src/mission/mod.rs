@@ -1,0 +1,117 @@
+//! Missions: routes through many waypoints, and tables of pair costs. Both are compositions of
+//! [`crate::solver::plan`], never a second solver.
+//!
+//! - [`route`]: the shortest route through waypoints in order, choosing the directions the caller
+//!   left free (a layered graph over candidate headings, then a local refinement).
+//! - [`table`]: the optimal CSC length between every ordered pair of poses, for a mission planner
+//!   that orders its targets itself.
+//!
+//! Pure and synchronous, like the solver; the work is parallel over plans with rayon (on the pool
+//! the caller runs it in) and checks a [`Deadline`] between plans.
+
+pub mod route;
+pub mod table;
+
+use nalgebra::{Unit, Vector3};
+
+use crate::deadline::Deadline;
+use crate::model::{End, ModelError, Pose, Problem, Vehicle};
+
+pub use route::{Leg, Route, RouteError, RouteOptions, route};
+pub use table::{Table, table};
+
+/// A waypoint: a position, and a direction unless the route may choose it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Waypoint {
+    /// Position in metres.
+    pub position: Vector3<f64>,
+    /// The flight direction through the waypoint, or `None` to let the route choose it.
+    pub direction: Option<Unit<Vector3<f64>>>,
+}
+
+/// A consecutive pair of waypoints that cannot be a leg, whatever the directions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegError {
+    /// The leg's index: waypoint `leg` to waypoint `leg + 1`.
+    pub leg: usize,
+    /// Why ([`ModelError::TooClose`], [`ModelError::TooFar`], [`ModelError::OutOfRange`]).
+    pub error: ModelError,
+}
+
+impl LegError {
+    /// The index of the waypoint the error is about: the second of the pair, except for a start
+    /// coordinate out of range.
+    pub fn waypoint(&self) -> usize {
+        match self.error {
+            ModelError::OutOfRange { end: End::Start, .. } => self.leg,
+            _ => self.leg + 1,
+        }
+    }
+}
+
+/// A validated mission: at least two waypoints, each consecutive pair a feasible leg for the
+/// vehicle (`4 r_v < distance <= 1e7 r_v`, coordinates in range) whatever its directions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mission {
+    waypoints: Vec<Waypoint>,
+    vehicle: Vehicle,
+}
+
+/// A direction for checking what does not depend on directions.
+fn any_direction(position: Vector3<f64>) -> Pose {
+    Pose { position, direction: Vector3::x_axis() }
+}
+
+impl Mission {
+    /// Checks every consecutive pair.
+    ///
+    /// # Errors
+    /// Every leg that fails, in order (an empty list means fewer than two waypoints).
+    pub fn new(waypoints: Vec<Waypoint>, vehicle: Vehicle) -> Result<Self, Vec<LegError>> {
+        if waypoints.len() < 2 {
+            return Err(Vec::new());
+        }
+        let errors: Vec<LegError> = waypoints
+            .windows(2)
+            .enumerate()
+            .filter_map(|(leg, pair)| {
+                Problem::new(any_direction(pair[0].position), any_direction(pair[1].position), vehicle)
+                    .err()
+                    .map(|error| LegError { leg, error })
+            })
+            .collect();
+        if errors.is_empty() { Ok(Self { waypoints, vehicle }) } else { Err(errors) }
+    }
+
+    /// The waypoints, in order.
+    pub fn waypoints(&self) -> &[Waypoint] {
+        &self.waypoints
+    }
+
+    /// The vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// The problem of leg `leg` with these end directions (always valid: [`Mission::new`] checked
+    /// everything that does not depend on directions).
+    pub(crate) fn leg_problem(
+        &self,
+        leg: usize,
+        from: Unit<Vector3<f64>>,
+        to: Unit<Vector3<f64>>,
+    ) -> Problem {
+        let pose = |i: usize, direction| Pose { position: self.waypoints[i].position, direction };
+        Problem::new(pose(leg, from), pose(leg + 1, to), self.vehicle)
+            .expect("Mission::new checked every leg's positions")
+    }
+}
+
+/// The optimal length of `problem` (`None` when no type exists), checking `deadline` first.
+pub(crate) fn optimal_length(
+    problem: &Problem,
+    deadline: &Deadline,
+) -> Result<Option<f64>, crate::deadline::Stopped> {
+    deadline.check()?;
+    Ok(crate::solver::plan(problem).optimal_path().map(|p| p.length))
+}

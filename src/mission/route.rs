@@ -1,0 +1,281 @@
+//! The shortest route through waypoints in order, with the free directions chosen.
+//!
+//! The method of the Dubins literature (Le Ny, Feron and Frazzoli, "On the Dubins Traveling
+//! Salesman Problem", IEEE TAC 2012), in two stages:
+//! 1. **Layered graph.** Each free waypoint gets candidate directions: the level directions at
+//!    azimuths `2 pi k / K` (K = [`RouteOptions::azimuths`], 16 by default; azimuth 0 is +x,
+//!    turning toward +y) and the direction of the chord through its neighbours (which climbs
+//!    with the mission). A given direction is its waypoint's only candidate. An edge is the optimal
+//!    CSC length between two candidates of consecutive waypoints, and a dynamic programme over the
+//!    layers finds the best assignment in `O(n K^2)` plans (pairs whose start is unreachable are
+//!    not planned).
+//! 2. **Refinement.** Each free direction is improved by a pattern search in azimuth and climb
+//!    angle, its neighbours held fixed (Manyam and Rathinam show that refining a middle heading
+//!    beats finer uniform grids). Waypoints of even and odd index alternate, so that those refined
+//!    together never share a leg; a move is taken only if it shortens the two legs it touches.
+//!
+//! So the route is never longer than the best one through the candidate set, which contains the
+//! `K` level azimuths. A leg is the optimal candidate of one `/v1/plan`: the route's length is the
+//! sum of its legs' optimal lengths, each a verified path.
+
+use std::f64::consts::{FRAC_PI_2, TAU};
+
+use nalgebra::{Unit, Vector3};
+use rayon::prelude::*;
+
+use super::{Mission, optimal_length};
+use crate::deadline::{Deadline, Stopped};
+use crate::model::Problem;
+use crate::solver::{CscPath, Plan, plan};
+
+/// How free directions are searched.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RouteOptions {
+    /// Level directions per free waypoint in the layered graph (at azimuths `2 pi k / azimuths`).
+    pub azimuths: usize,
+    /// Whether free directions are refined after the layered graph.
+    pub refine: bool,
+    /// The refinement stops when its step in azimuth and climb is below this, radians.
+    pub refine_tolerance: f64,
+    /// Most refinement sweeps over all free waypoints.
+    pub max_sweeps: usize,
+    /// Most local-cost evaluations (two plans each) per waypoint and sweep.
+    pub max_evaluations: usize,
+}
+
+impl Default for RouteOptions {
+    fn default() -> Self {
+        Self { azimuths: 16, refine: true, refine_tolerance: 1e-3, max_sweeps: 4, max_evaluations: 120 }
+    }
+}
+
+/// One leg of a route: its problem and its plan, whose optimal candidate is the leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leg {
+    /// Waypoint `from` to waypoint `from + 1`, with the route's directions there.
+    pub problem: Problem,
+    /// The four candidates of the leg; the optimal one is flown.
+    pub plan: Plan,
+}
+
+impl Leg {
+    /// The leg's path: the optimal candidate.
+    pub fn path(&self) -> &CscPath {
+        self.plan.optimal_path().expect("a route's legs all have a path")
+    }
+}
+
+/// A route through a mission's waypoints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    /// The direction through each waypoint: given, or chosen.
+    pub directions: Vec<Unit<Vector3<f64>>>,
+    /// One per consecutive pair of waypoints.
+    pub legs: Vec<Leg>,
+    /// The legs' lengths added up, metres.
+    pub length: f64,
+}
+
+/// Why there is no route.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum RouteError {
+    /// No assignment of the candidate directions gives leg `leg` (waypoint `leg` to `leg + 1`) a
+    /// CSC path, given the legs before it.
+    #[error("no CSC path joins waypoint {leg} to waypoint {}", leg + 1)]
+    NoPath {
+        /// The leg's index.
+        leg: usize,
+    },
+    /// The deadline passed.
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
+}
+
+/// A unit direction at `azimuth` (from +x toward +y) and `climb` (above the horizontal).
+pub fn direction(azimuth: f64, climb: f64) -> Unit<Vector3<f64>> {
+    let (sa, ca) = azimuth.sin_cos();
+    let (sc, cc) = climb.sin_cos();
+    Unit::new_normalize(Vector3::new(cc * ca, cc * sa, sc))
+}
+
+/// Azimuth and climb of a unit direction.
+fn angles(d: &Unit<Vector3<f64>>) -> (f64, f64) {
+    (d.y.atan2(d.x), d.z.clamp(-1.0, 1.0).asin())
+}
+
+/// The candidate directions of waypoint `i`: its given direction, or `azimuths` level ones and
+/// the chord through its neighbours.
+fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<Vector3<f64>>> {
+    let waypoints = mission.waypoints();
+    if let Some(d) = waypoints[i].direction {
+        return vec![d];
+    }
+    let k = options.azimuths.max(1);
+    let mut out: Vec<_> = (0..k).map(|j| direction(TAU * j as f64 / k as f64, 0.0)).collect();
+    let (before, after) = (i.saturating_sub(1), (i + 1).min(waypoints.len() - 1));
+    // Consecutive waypoints are more than 4 r_v apart, so the chord is never zero.
+    out.push(Unit::new_normalize(waypoints[after].position - waypoints[before].position));
+    out
+}
+
+/// Plans the shortest route through `mission` found by the layered graph and the refinement.
+///
+/// # Errors
+/// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
+/// [`RouteError::Stopped`] when `deadline` passes.
+pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
+    let mut directions = layered_search(mission, options, deadline)?;
+    if options.refine {
+        refine(mission, options, deadline, &mut directions)?;
+    }
+    let legs = (0..directions.len() - 1)
+        .into_par_iter()
+        .map(|leg| {
+            deadline.check()?;
+            let problem = mission.leg_problem(leg, directions[leg], directions[leg + 1]);
+            Ok(Leg { plan: plan(&problem), problem })
+        })
+        .collect::<Result<Vec<_>, Stopped>>()?;
+    // The directions were chosen from these very plans' lengths: every leg has its path.
+    let length = legs.iter().map(|l| l.path().length).sum();
+    Ok(Route { directions, legs, length })
+}
+
+/// The best assignment of candidate directions, by dynamic programming over the layers.
+fn layered_search(
+    mission: &Mission,
+    options: &RouteOptions,
+    deadline: &Deadline,
+) -> Result<Vec<Unit<Vector3<f64>>>, RouteError> {
+    let n = mission.waypoints().len();
+    let layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options)).collect();
+    // best[a]: the shortest route to candidate a of the current layer; back[leg][b]: the candidate
+    // of waypoint `leg` on the shortest route to candidate b of waypoint `leg + 1`.
+    let mut best: Vec<f64> = vec![0.0; layers[0].len()];
+    let mut back: Vec<Vec<usize>> = Vec::with_capacity(n - 1);
+    for leg in 0..n - 1 {
+        let (from, to) = (&layers[leg], &layers[leg + 1]);
+        let costs = (0..from.len() * to.len())
+            .into_par_iter()
+            .map(|k| {
+                let (a, b) = (k / to.len(), k % to.len());
+                if !best[a].is_finite() {
+                    return Ok(None);
+                }
+                optimal_length(&mission.leg_problem(leg, from[a], to[b]), deadline)
+            })
+            .collect::<Result<Vec<_>, Stopped>>()?;
+        let mut next = vec![f64::INFINITY; to.len()];
+        let mut arg = vec![0; to.len()];
+        for (k, cost) in costs.iter().enumerate() {
+            let (a, b) = (k / to.len(), k % to.len());
+            if let Some(total) = cost.map(|c| best[a] + c)
+                && total < next[b]
+            {
+                next[b] = total;
+                arg[b] = a;
+            }
+        }
+        if !next.iter().any(|c| c.is_finite()) {
+            return Err(RouteError::NoPath { leg });
+        }
+        back.push(arg);
+        best = next;
+    }
+    let mut choice =
+        (0..best.len()).min_by(|&a, &b| best[a].total_cmp(&best[b])).expect("a layer has candidates");
+    let mut chosen = vec![layers[n - 1][choice]];
+    for leg in (0..n - 1).rev() {
+        choice = back[leg][choice];
+        chosen.push(layers[leg][choice]);
+    }
+    chosen.reverse();
+    Ok(chosen)
+}
+
+/// The lengths of the (at most two) legs that touch waypoint `i` when it has direction `d`;
+/// infinite where a leg has no path.
+fn local_cost(
+    mission: &Mission,
+    directions: &[Unit<Vector3<f64>>],
+    i: usize,
+    d: Unit<Vector3<f64>>,
+    deadline: &Deadline,
+) -> Result<f64, Stopped> {
+    let mut cost = 0.0;
+    if i > 0 {
+        cost += optimal_length(&mission.leg_problem(i - 1, directions[i - 1], d), deadline)?
+            .unwrap_or(f64::INFINITY);
+    }
+    if i + 1 < directions.len() {
+        cost +=
+            optimal_length(&mission.leg_problem(i, d, directions[i + 1]), deadline)?.unwrap_or(f64::INFINITY);
+    }
+    Ok(cost)
+}
+
+/// Pattern search of waypoint `i`'s direction with its neighbours fixed: the best of four probes
+/// (azimuth and climb, each way) is taken if it is shorter, otherwise the step halves.
+fn refine_one(
+    mission: &Mission,
+    directions: &[Unit<Vector3<f64>>],
+    i: usize,
+    options: &RouteOptions,
+    deadline: &Deadline,
+) -> Result<(Unit<Vector3<f64>>, f64), Stopped> {
+    let mut current = directions[i];
+    let mut cost = local_cost(mission, directions, i, current, deadline)?;
+    let before = cost;
+    // Half the spacing of the level candidates: the search starts inside the chosen cell.
+    let mut step = TAU / options.azimuths.max(1) as f64 / 2.0;
+    let mut evaluations = 0;
+    while step >= options.refine_tolerance && evaluations + 4 <= options.max_evaluations {
+        let (azimuth, climb) = angles(&current);
+        let probes = [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)]
+            .map(|(da, dc)| direction(azimuth + da, (climb + dc).clamp(-FRAC_PI_2, FRAC_PI_2)));
+        let mut best: Option<(Unit<Vector3<f64>>, f64)> = None;
+        for probe in probes {
+            let c = local_cost(mission, directions, i, probe, deadline)?;
+            evaluations += 1;
+            if c < best.map_or(cost, |b| b.1) {
+                best = Some((probe, c));
+            }
+        }
+        match best {
+            Some((probe, c)) => (current, cost) = (probe, c),
+            None => step /= 2.0,
+        }
+    }
+    Ok((current, before - cost))
+}
+
+/// Refines every free direction, alternating waypoints of even and odd index, until a sweep
+/// gains less than a nanometre per metre of route or [`RouteOptions::max_sweeps`].
+fn refine(
+    mission: &Mission,
+    options: &RouteOptions,
+    deadline: &Deadline,
+    directions: &mut [Unit<Vector3<f64>>],
+) -> Result<(), Stopped> {
+    let free: Vec<usize> =
+        (0..directions.len()).filter(|&i| mission.waypoints()[i].direction.is_none()).collect();
+    let scale: f64 = mission.waypoints().windows(2).map(|w| (w[1].position - w[0].position).norm()).sum();
+    for _ in 0..options.max_sweeps {
+        let mut gained = 0.0;
+        for parity in [0, 1] {
+            let moves = free
+                .par_iter()
+                .filter(|&&i| i % 2 == parity)
+                .map(|&i| refine_one(mission, directions, i, options, deadline).map(|(d, gain)| (i, d, gain)))
+                .collect::<Result<Vec<_>, Stopped>>()?;
+            for (i, d, gain) in moves {
+                directions[i] = d;
+                gained += gain;
+            }
+        }
+        if gained <= 1e-9 * scale {
+            break;
+        }
+    }
+    Ok(())
+}
