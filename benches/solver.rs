@@ -2,15 +2,22 @@
 //! - `plan/figure4`: one full plan of the paper's example (four candidates, verified geometry);
 //! - `plan/reference_mean`: each iteration plans the next case of the reference fixture, cycling;
 //! - `dubins2d/shortest`: the `dubins_paths` crate's shortest 2D path for the horizontal projection
-//!   of the paper's example with radius `r_h`, as a side-by-side baseline from the same run.
+//!   of the paper's example with radius `r_h`, as a side-by-side baseline from the same run;
+//! - `table/30`: a 30-pose table (870 plans) on rayon's global pool (every core);
+//! - `route/20_free`: a 20-waypoint route whose 18 intermediate directions are free.
+//!
+//! The mission benches print their plan counts once, so that BENCHMARKS.md can state each as a
+//! ratio to `plan/reference_mean` x its plan count from the same run.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use csc3d::deadline::Deadline;
+use csc3d::mission::{Mission, RouteOptions, Waypoint, route, table};
 use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use csc3d::solver::plan;
 use dubins_paths::f64::{DubinsPath, PosRot};
-use nalgebra::Vector3;
+use nalgebra::{Unit, Vector3};
 use serde_json::Value;
 
 fn vec3(v: &Value) -> Vector3<f64> {
@@ -35,6 +42,75 @@ fn reference_problems() -> Vec<Problem> {
             Problem::new(pose(&c["start"]), pose(&c["goal"]), vehicle).unwrap()
         })
         .collect()
+}
+
+/// SplitMix64, so that the mission benches' cases are fixed by their seed.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn unit(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0;
+            if (0.1..=1.0).contains(&v.norm()) {
+                return v.normalize();
+            }
+        }
+    }
+}
+
+/// 30 poses on a 6 x 5 grid 600 m apart (every pair farther than 4 r_v = 458 m of the paper's
+/// vehicle), at random heights and in random directions.
+fn table_poses() -> Vec<Pose> {
+    let mut rng = Rng(30);
+    (0..30)
+        .map(|i| {
+            let p = Vector3::new((i % 6) as f64 * 600.0, (i / 6) as f64 * 600.0, rng.next() * 300.0);
+            Pose::new(p, rng.unit()).unwrap()
+        })
+        .collect()
+}
+
+/// 20 waypoints, each 5 to 10 r_v from the one before, climbing or descending gently; the first
+/// and last directions given, the 18 between them free.
+fn free_mission(vehicle: Vehicle) -> Mission {
+    let mut rng = Rng(20);
+    let mut at = Vector3::zeros();
+    let waypoints = (0..20)
+        .map(|i| {
+            if i > 0 {
+                let mut step = rng.unit();
+                step.z *= 0.3;
+                at += step.normalize() * (5.0 + 5.0 * rng.next()) * vehicle.vertical_radius();
+            }
+            let given = i == 0 || i == 19;
+            Waypoint { position: at, direction: given.then(|| Unit::new_normalize(rng.unit())) }
+        })
+        .collect();
+    Mission::new(waypoints, vehicle).unwrap()
+}
+
+fn mission_benches(c: &mut Criterion) {
+    let vehicle = *reference_problems()[0].vehicle();
+    let poses = table_poses();
+    let mission = free_mission(vehicle);
+    let never = Deadline::never();
+    let plans = table(&poses, &vehicle, &never).unwrap().plans;
+    let route_plans = route(&mission, &RouteOptions::default(), &never).unwrap().plans;
+    eprintln!("mission benches: table/30 makes {plans} plans, route/20_free {route_plans}");
+    c.benchmark_group("table")
+        .sample_size(20)
+        .bench_function("30", |b| b.iter(|| table(black_box(&poses), black_box(&vehicle), &never).unwrap()));
+    c.benchmark_group("route").sample_size(10).bench_function("20_free", |b| {
+        b.iter(|| route(black_box(&mission), &RouteOptions::default(), &never).unwrap())
+    });
 }
 
 fn benches(c: &mut Criterion) {
@@ -62,5 +138,5 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(solver, benches);
+criterion_group!(solver, benches, mission_benches);
 criterion_main!(solver);

@@ -237,8 +237,11 @@ impl Vehicle {
     fn finish(airspeed: f64, load_factor: f64, gravity: f64, m: f64, c: f64) -> Result<Self, ModelError> {
         let r_h = c * m.sqrt();
         let r_v = c * (1.0 + (m + 1.0).sqrt());
-        let ok = |r: f64| r.is_finite() && r > 0.0 && r.is_normal();
-        if !(ok(r_h) && ok(r_v) && ok(c) && m.is_finite() && r_h < r_v) {
+        // Every factor is positive by construction, so what can go wrong is overflow (inf), underflow
+        // (zero or subnormal) and inf * 0 (NaN): `is_normal` refuses all of them. A non-finite `m`
+        // makes `c` zero or NaN, so it is refused through `c`.
+        let ok = |r: f64| r.is_normal();
+        if !(ok(r_h) && ok(r_v) && ok(c) && r_h < r_v) {
             return Err(ModelError::Unrepresentable { horizontal: r_h, vertical: r_v });
         }
         Ok(Self { airspeed, load_factor, gravity, law: RadiusLaw { c, m }, r_h, r_v })
@@ -454,6 +457,40 @@ mod tests {
         assert!(matches!(Vehicle::from_radii(10.0, 10.0), Err(ModelError::Radii { .. })));
         assert!(matches!(Vehicle::from_radii(0.0, 10.0), Err(ModelError::Radii { .. })));
         assert!(matches!(Vehicle::from_radii(20.0, 10.0), Err(ModelError::Radii { .. })));
+    }
+
+    #[test]
+    fn vehicles_whose_numbers_leave_the_normal_range_are_unrepresentable() {
+        let unrepresentable = |v: Result<Vehicle, ModelError>, what: &str| {
+            assert!(matches!(v, Err(ModelError::Unrepresentable { .. })), "{what}: {v:?}");
+        };
+        // r_v = c (1 + sqrt(m + 1)) overflows while r_h = c sqrt(m) and c do not.
+        unrepresentable(Vehicle::from_performance(2.1e146, 1.0 + f64::EPSILON, 1.0), "r_v overflows alone");
+        // c is subnormal while both radii are normal.
+        unrepresentable(Vehicle::from_performance(1e-145, 1e10, 1.0), "c is subnormal alone");
+        // At eta = 1e100, 1 + sqrt(m + 1) rounds to sqrt(m): r_h and r_v are the same number.
+        unrepresentable(Vehicle::from_performance(1.0, 1e100, 1.0), "r_h equals r_v by rounding");
+        // Everything underflows.
+        unrepresentable(Vehicle::from_performance(1e-155, 2.0, 1.0), "subnormal radii");
+        // From radii: va^2 / g = 2 r_v / (rho^2 - 1) overflows when r_v is huge and rho close to one.
+        let rv = 1e300;
+        unrepresentable(Vehicle::from_radii(rv * (1.0 - f64::EPSILON), rv), "the airspeed overflows");
+        // Just inside: a large but representable vehicle.
+        assert!(Vehicle::from_performance(1e100, 1.5, 1.0).is_ok());
+    }
+
+    #[test]
+    fn metres_read_as_people_write_them() {
+        let shown = |x: f64| Metres(x).to_string();
+        assert_eq!(shown(0.0), "0.000");
+        assert_eq!(shown(458.2573389912841), "458.257");
+        assert_eq!(shown(1e-3), "0.001");
+        assert_eq!(shown(9.9e-4), "9.9000e-4");
+        assert_eq!(shown(-1e7), "-1.0000e7");
+        assert_eq!(shown(9_999_999.0), "9999999.000");
+        assert_eq!(shown(1e-300), "1.0000e-300");
+        assert_eq!(shown(f64::INFINITY), "inf");
+        assert_eq!(shown(f64::NAN), "NaN");
     }
 
     #[test]

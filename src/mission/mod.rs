@@ -12,9 +12,11 @@
 pub mod route;
 pub mod table;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use nalgebra::{Unit, Vector3};
 
-use crate::deadline::Deadline;
+use crate::deadline::{Deadline, Stopped};
 use crate::model::{End, ModelError, Pose, Problem, Vehicle};
 
 pub use route::{Leg, Route, RouteError, RouteOptions, route};
@@ -107,11 +109,32 @@ impl Mission {
     }
 }
 
-/// The optimal length of `problem` (`None` when no type exists), checking `deadline` first.
-pub(crate) fn optimal_length(
-    problem: &Problem,
-    deadline: &Deadline,
-) -> Result<Option<f64>, crate::deadline::Stopped> {
-    deadline.check()?;
-    Ok(crate::solver::plan(problem).optimal_path().map(|p| p.length))
+/// The work of one mission request: its deadline, and how many plans it has made.
+#[derive(Debug)]
+pub(crate) struct Work<'a> {
+    deadline: &'a Deadline,
+    plans: AtomicUsize,
+}
+
+impl<'a> Work<'a> {
+    pub fn new(deadline: &'a Deadline) -> Self {
+        Self { deadline, plans: AtomicUsize::new(0) }
+    }
+
+    /// Plans `problem`, checking the deadline first.
+    pub fn plan(&self, problem: &Problem) -> Result<crate::solver::Plan, Stopped> {
+        self.deadline.check()?;
+        self.plans.fetch_add(1, Ordering::Relaxed);
+        Ok(crate::solver::plan(problem))
+    }
+
+    /// The optimal length of `problem` (`None` when no type exists).
+    pub fn optimal_length(&self, problem: &Problem) -> Result<Option<f64>, Stopped> {
+        Ok(self.plan(problem)?.optimal_path().map(|p| p.length))
+    }
+
+    /// Plans made so far.
+    pub fn plans(&self) -> usize {
+        self.plans.load(Ordering::Relaxed)
+    }
 }

@@ -23,10 +23,10 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
 
-use super::{Mission, optimal_length};
+use super::{Mission, Work};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
-use crate::solver::{CscPath, Plan, plan};
+use crate::solver::{CscPath, Plan};
 
 /// How free directions are searched.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,6 +74,8 @@ pub struct Route {
     pub legs: Vec<Leg>,
     /// The legs' lengths added up, metres.
     pub length: f64,
+    /// How many plans the search made, the final legs' included.
+    pub plans: usize,
 }
 
 /// Why there is no route.
@@ -124,28 +126,28 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
 /// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
 /// [`RouteError::Stopped`] when `deadline` passes.
 pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
-    let mut directions = layered_search(mission, options, deadline)?;
+    let work = Work::new(deadline);
+    let mut directions = layered_search(mission, options, &work)?;
     if options.refine {
-        refine(mission, options, deadline, &mut directions)?;
+        refine(mission, options, &work, &mut directions)?;
     }
     let legs = (0..directions.len() - 1)
         .into_par_iter()
         .map(|leg| {
-            deadline.check()?;
             let problem = mission.leg_problem(leg, directions[leg], directions[leg + 1]);
-            Ok(Leg { plan: plan(&problem), problem })
+            Ok(Leg { plan: work.plan(&problem)?, problem })
         })
         .collect::<Result<Vec<_>, Stopped>>()?;
     // The directions were chosen from these very plans' lengths: every leg has its path.
     let length = legs.iter().map(|l| l.path().length).sum();
-    Ok(Route { directions, legs, length })
+    Ok(Route { directions, legs, length, plans: work.plans() })
 }
 
 /// The best assignment of candidate directions, by dynamic programming over the layers.
 fn layered_search(
     mission: &Mission,
     options: &RouteOptions,
-    deadline: &Deadline,
+    work: &Work,
 ) -> Result<Vec<Unit<Vector3<f64>>>, RouteError> {
     let n = mission.waypoints().len();
     let layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options)).collect();
@@ -162,7 +164,7 @@ fn layered_search(
                 if !best[a].is_finite() {
                     return Ok(None);
                 }
-                optimal_length(&mission.leg_problem(leg, from[a], to[b]), deadline)
+                work.optimal_length(&mission.leg_problem(leg, from[a], to[b]))
             })
             .collect::<Result<Vec<_>, Stopped>>()?;
         let mut next = vec![f64::INFINITY; to.len()];
@@ -200,16 +202,15 @@ fn local_cost(
     directions: &[Unit<Vector3<f64>>],
     i: usize,
     d: Unit<Vector3<f64>>,
-    deadline: &Deadline,
+    work: &Work,
 ) -> Result<f64, Stopped> {
     let mut cost = 0.0;
     if i > 0 {
-        cost += optimal_length(&mission.leg_problem(i - 1, directions[i - 1], d), deadline)?
-            .unwrap_or(f64::INFINITY);
+        cost +=
+            work.optimal_length(&mission.leg_problem(i - 1, directions[i - 1], d))?.unwrap_or(f64::INFINITY);
     }
     if i + 1 < directions.len() {
-        cost +=
-            optimal_length(&mission.leg_problem(i, d, directions[i + 1]), deadline)?.unwrap_or(f64::INFINITY);
+        cost += work.optimal_length(&mission.leg_problem(i, d, directions[i + 1]))?.unwrap_or(f64::INFINITY);
     }
     Ok(cost)
 }
@@ -221,10 +222,10 @@ fn refine_one(
     directions: &[Unit<Vector3<f64>>],
     i: usize,
     options: &RouteOptions,
-    deadline: &Deadline,
+    work: &Work,
 ) -> Result<(Unit<Vector3<f64>>, f64), Stopped> {
     let mut current = directions[i];
-    let mut cost = local_cost(mission, directions, i, current, deadline)?;
+    let mut cost = local_cost(mission, directions, i, current, work)?;
     let before = cost;
     // Half the spacing of the level candidates: the search starts inside the chosen cell.
     let mut step = TAU / options.azimuths.max(1) as f64 / 2.0;
@@ -235,7 +236,7 @@ fn refine_one(
             .map(|(da, dc)| direction(azimuth + da, (climb + dc).clamp(-FRAC_PI_2, FRAC_PI_2)));
         let mut best: Option<(Unit<Vector3<f64>>, f64)> = None;
         for probe in probes {
-            let c = local_cost(mission, directions, i, probe, deadline)?;
+            let c = local_cost(mission, directions, i, probe, work)?;
             evaluations += 1;
             if c < best.map_or(cost, |b| b.1) {
                 best = Some((probe, c));
@@ -254,7 +255,7 @@ fn refine_one(
 fn refine(
     mission: &Mission,
     options: &RouteOptions,
-    deadline: &Deadline,
+    work: &Work,
     directions: &mut [Unit<Vector3<f64>>],
 ) -> Result<(), Stopped> {
     let free: Vec<usize> =
@@ -266,7 +267,7 @@ fn refine(
             let moves = free
                 .par_iter()
                 .filter(|&&i| i % 2 == parity)
-                .map(|&i| refine_one(mission, directions, i, options, deadline).map(|(d, gain)| (i, d, gain)))
+                .map(|&i| refine_one(mission, directions, i, options, work).map(|(d, gain)| (i, d, gain)))
                 .collect::<Result<Vec<_>, Stopped>>()?;
             for (i, d, gain) in moves {
                 directions[i] = d;

@@ -3,9 +3,10 @@
 
 use rayon::prelude::*;
 
+use super::Work;
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{Pose, Problem, Vehicle};
-use crate::solver::{CscType, plan};
+use crate::solver::CscType;
 
 /// One cell: the optimal length from pose `i` to pose `j` and its type.
 pub type Cell = Option<(f64, CscType)>;
@@ -17,6 +18,8 @@ pub struct Table {
     /// diagonal, for pairs that are not a valid problem (no farther apart than `4 r_v`, farther
     /// than `1e7 r_v`), and where no type exists.
     pub cells: Vec<Vec<Cell>>,
+    /// How many plans it took: one per ordered pair that is a valid problem.
+    pub plans: usize,
 }
 
 /// The table of `poses` for `vehicle`, one plan per ordered pair, in parallel.
@@ -25,6 +28,7 @@ pub struct Table {
 /// [`Stopped`] when `deadline` passes.
 pub fn table(poses: &[Pose], vehicle: &Vehicle, deadline: &Deadline) -> Result<Table, Stopped> {
     let n = poses.len();
+    let work = Work::new(deadline);
     let flat = (0..n * n)
         .into_par_iter()
         .map(|k| {
@@ -33,10 +37,8 @@ pub fn table(poses: &[Pose], vehicle: &Vehicle, deadline: &Deadline) -> Result<T
                 return Ok(None);
             }
             let Ok(problem) = Problem::new(poses[i], poses[j], *vehicle) else { return Ok(None) };
-            deadline.check()?;
-            let plan = plan(&problem);
-            Ok(plan.optimal_path().map(|p| (p.length, p.kind)))
+            Ok(work.plan(&problem)?.optimal_path().map(|p| (p.length, p.kind)))
         })
         .collect::<Result<Vec<Cell>, Stopped>>()?;
-    Ok(Table { cells: flat.chunks(n.max(1)).map(<[Cell]>::to_vec).collect() })
+    Ok(Table { cells: flat.chunks(n.max(1)).map(<[Cell]>::to_vec).collect(), plans: work.plans() })
 }

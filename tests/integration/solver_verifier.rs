@@ -127,6 +127,22 @@ fn the_paper_path_passes_with_its_tolerances() {
 }
 
 #[test]
+fn the_tolerances_are_the_documented_ones() {
+    // Written out from their definitions, so that the rejection tests' thresholds (taken from
+    // Tolerances::for_problem) cannot drift with the function they test.
+    let p = paper();
+    let (d, rv, rh) = (p.distance(), p.vehicle().vertical_radius(), p.vehicle().horizontal_radius());
+    let slack = 64.0 * f64::EPSILON * 500.0; // the start-goal offset's largest component
+    let expected = Tolerances {
+        position: 1e-8 * (d + rv) + slack,
+        direction: 1e-8 + slack / rh,
+        radius: 1e-9 * rv,
+        length: 1e-12 * (d + rv),
+    };
+    assert_eq!(Tolerances::for_problem(&p), expected);
+}
+
+#[test]
 fn an_endpoint_off_the_start_or_the_goal_is_rejected() {
     let p = paper();
     let mut report = Report::default();
