@@ -75,6 +75,16 @@ pub enum ModelError {
     /// A direction is not finite or too short to normalise.
     #[error("direction must be finite with norm >= {MIN_DIRECTION_NORM:e}, got norm {0:e}")]
     Direction(f64),
+    /// Climb-angle limits must be finite with `-pi/2 <= min <= 0 <= max <= pi/2`.
+    #[error(
+        "climb_angle_limits must be finite radians with -pi/2 <= min <= 0 <= max <= pi/2, got min {min}, max {max}"
+    )]
+    ClimbLimits {
+        /// Given steepest descent.
+        min: f64,
+        /// Given steepest climb.
+        max: f64,
+    },
     /// Start and goal fail the existence check `|Xf - X0| > 4 r_v`.
     #[error("distance {} m must exceed 4*r_v = {} m", Metres(*.distance), Metres(*.min_distance))]
     TooClose {
@@ -333,6 +343,44 @@ pub fn unit_direction(v: Vector3<f64>) -> Result<Unit<Vector3<f64>>, ModelError>
 /// The largest coordinate of `position` in magnitude if it is beyond [`MAX_COORDINATE`].
 pub fn out_of_range(position: &Vector3<f64>) -> Option<f64> {
     position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).filter(|c| c.abs() > MAX_COORDINATE)
+}
+
+/// Bounds on the climb angle (the angle of the flight direction above the horizontal, radians) that
+/// a path may reach anywhere along it: `-pi/2 <= min <= 0 <= max <= pi/2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClimbLimits {
+    min: f64,
+    max: f64,
+}
+
+impl ClimbLimits {
+    /// Limits from a steepest descent `min <= 0` and a steepest climb `max >= 0`, radians.
+    ///
+    /// # Errors
+    /// [`ModelError::ClimbLimits`] unless both are finite with `-pi/2 <= min <= 0 <= max <= pi/2`.
+    pub fn new(min: f64, max: f64) -> Result<Self, ModelError> {
+        let quarter = std::f64::consts::FRAC_PI_2;
+        if (-quarter..=0.0).contains(&min) && (0.0..=quarter).contains(&max) {
+            Ok(Self { min, max })
+        } else {
+            Err(ModelError::ClimbLimits { min, max })
+        }
+    }
+
+    /// Steepest descent allowed, radians (<= 0).
+    pub fn min(&self) -> f64 {
+        self.min
+    }
+
+    /// Steepest climb allowed, radians (>= 0).
+    pub fn max(&self) -> f64 {
+        self.max
+    }
+
+    /// Whether climb angles from `lowest` to `highest` stay within the limits (inclusive).
+    pub fn allow(&self, lowest: f64, highest: f64) -> bool {
+        lowest >= self.min && highest <= self.max
+    }
 }
 
 /// A validated planning problem: the only way into the solver.

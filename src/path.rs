@@ -4,11 +4,16 @@
 //! goal pose). Evaluation rotates about each arc's own axis, so the samples are an independent check
 //! of the geometry too: consecutive samples are `step` apart along the path and the direction is
 //! continuous at the tangent points.
+//!
+//! Flight data along a path lives here too: the climb angle of a direction, its exact extremes over
+//! a path ([`climb_range`]), and which candidate is optimal within climb limits.
+
+use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use crate::model::Problem;
-use crate::solver::CscPath;
+use crate::model::{ClimbLimits, Problem};
+use crate::solver::{Arc, CscPath, CscType, Plan};
 
 /// Two sample positions closer than this fraction of the path length are the same sample: it keeps
 /// a step that divides the length exactly from producing a near-duplicate last sample.
@@ -76,6 +81,82 @@ pub fn sample(path: &CscPath, problem: &Problem, step: f64) -> Vec<PathPose> {
         direction: problem.goal().direction.into_inner(),
     });
     out
+}
+
+/// The climb angle of a unit flight direction: `asin` of its z component, radians, in
+/// `[-pi/2, pi/2]` (positive climbing).
+pub fn climb_angle(direction: &Vector3<f64>) -> f64 {
+    direction.z.clamp(-1.0, 1.0).asin()
+}
+
+impl PathPose {
+    /// The climb angle here, radians.
+    pub fn climb_angle(&self) -> f64 {
+        climb_angle(&self.direction)
+    }
+}
+
+/// The lowest and highest climb angle reached along a path, radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClimbRange {
+    /// Steepest descent (or least climb), radians.
+    pub min: f64,
+    /// Steepest climb (or least descent), radians.
+    pub max: f64,
+}
+
+/// The exact extremes of the climb angle over `path`, in closed form, not sampled.
+///
+/// On an arc the flight direction after turning by `phi` is `t0 cos(phi) - n0 sin(phi)`, with
+/// `t0` the direction at the arc's start and `n0` the unit vector from the centre to the start, so
+/// its vertical component is the sinusoid `A cos(phi + delta)`, `A = hypot(t0_z, n0_z)` (the sine
+/// of the plane's inclination), `delta = atan2(n0_z, t0_z)`. Over `phi` in `[0, angle]` its
+/// extremes are at the ends, or `+-A` where `phi + delta` is a multiple of `2 pi` (top) or an odd
+/// multiple of `pi` (bottom) inside the range. The straight adds its own constant climb; since
+/// `asin` is increasing, the climb angle's extremes are those of the vertical component. A
+/// zero-length piece adds nothing but its direction.
+pub fn climb_range(path: &CscPath) -> ClimbRange {
+    let (lo1, hi1) = arc_vertical_range(&path.initial);
+    let (lo2, hi2) = arc_vertical_range(&path.final_arc);
+    let z = path.straight.direction.z;
+    let lo = lo1.min(lo2).min(z);
+    let hi = hi1.max(hi2).max(z);
+    ClimbRange { min: lo.clamp(-1.0, 1.0).asin(), max: hi.clamp(-1.0, 1.0).asin() }
+}
+
+/// The range of the vertical component of the flight direction over `arc`.
+fn arc_vertical_range(arc: &Arc) -> (f64, f64) {
+    let n0 = (arc.start - arc.center) / arc.radius;
+    let t0 = arc.axis.cross(&n0);
+    let (tz, nz) = (t0.z, n0.z);
+    let at = |phi: f64| tz * phi.cos() - nz * phi.sin();
+    let end = at(arc.angle);
+    let (mut lo, mut hi) = (tz.min(end), tz.max(end));
+    let amplitude = tz.hypot(nz);
+    let delta = nz.atan2(tz);
+    if (-delta).rem_euclid(TAU) <= arc.angle {
+        hi = amplitude;
+    }
+    if (PI - delta).rem_euclid(TAU) <= arc.angle {
+        lo = -amplitude;
+    }
+    (lo, hi)
+}
+
+/// The shortest found candidate of `plan` whose climb angles stay within `limits` (all of them
+/// when `limits` is `None`).
+pub fn optimal_within(plan: &Plan, limits: Option<&ClimbLimits>) -> Option<CscType> {
+    plan.candidates
+        .iter()
+        .filter_map(|c| c.path())
+        .filter(|p| {
+            limits.is_none_or(|l| {
+                let r = climb_range(p);
+                l.allow(r.min, r.max)
+            })
+        })
+        .min_by(|a, b| a.length.total_cmp(&b.length))
+        .map(|p| p.kind)
 }
 
 #[cfg(test)]

@@ -101,11 +101,15 @@ pub struct VehiclePerformance {
     pub gravity: Option<f64>,
 }
 
-/// A vehicle given by its minimum turn radii, `0 < horizontal < vertical`.
+/// A vehicle given by its minimum turn radii, `0 < horizontal < vertical`, and optionally its
+/// airspeed (for time along paths).
 #[allow(dead_code)] // documents a form of `VehicleDto`; never constructed
 #[derive(Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleRadii {
+    /// Airspeed, m/s, > 0: optional here; with it, samples carry `t` and candidates `duration`.
+    #[schema(exclusive_minimum = 0.0, example = 15.0)]
+    pub airspeed: Option<f64>,
     /// Minimum radius of a horizontal turn `r_h`, metres, > 0.
     #[schema(exclusive_minimum = 0.0, example = 34.558)]
     pub horizontal_turn_radius: f64,
@@ -136,6 +140,35 @@ pub struct PlanRequest {
     #[serde(default)]
     #[schema(exclusive_minimum = 0.0, example = 10.0)]
     pub sample_step: Option<f64>,
+    /// If given, each found candidate carries `within_limits`, and `optimal` is the shortest found
+    /// candidate whose climb angle stays within the limits everywhere.
+    #[serde(default)]
+    pub climb_angle_limits: Option<ClimbLimitsDto>,
+}
+
+/// Bounds on the climb angle (radians above the horizontal) anywhere along a path.
+// The schema's bounds are pi/2 written out: utoipa's attributes take literals.
+#[allow(clippy::approx_constant)]
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = ClimbAngleLimits)]
+pub struct ClimbLimitsDto {
+    /// Steepest descent allowed, radians, in `[-pi/2, 0]`.
+    #[schema(minimum = -1.5707963267948966, maximum = 0.0, example = -0.35)]
+    pub min: f64,
+    /// Steepest climb allowed, radians, in `[0, pi/2]`.
+    #[schema(minimum = 0.0, maximum = 1.5707963267948966, example = 0.35)]
+    pub max: f64,
+}
+
+/// The lowest and highest climb angle along a path, exact (not sampled).
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[schema(as = ClimbAngleRange)]
+pub struct ClimbRangeDto {
+    /// Lowest climb angle (steepest descent), radians.
+    pub min: f64,
+    /// Highest climb angle (steepest climb), radians.
+    pub max: f64,
 }
 
 /// `short` (turns by `theta <= pi`) or `long` (turns by `2 pi - theta`).
@@ -209,10 +242,16 @@ pub struct StraightDto {
 pub struct SampleDto {
     /// Distance flown from the start, metres.
     pub s: f64,
+    /// Only with a known airspeed: time from the start at constant airspeed, `s / airspeed`,
+    /// seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
     /// Position, metres.
     pub position: Vec3,
     /// Unit flight direction.
     pub direction: Vec3,
+    /// Climb angle of the direction, `asin(direction.z)`, radians.
+    pub climb_angle: f64,
 }
 
 /// What the service's independent geometric check of a path measured (all far below its
@@ -247,6 +286,15 @@ pub struct CandidateDto {
     /// Total length, metres: the three pieces added up.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub length: Option<f64>,
+    /// The lowest and highest climb angle along the path, exact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub climb_angle: Option<ClimbRangeDto>,
+    /// Only with a known airspeed: time to fly the path, seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub within_limits: Option<bool>,
     /// The initial arc, from the start pose to `P1`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_turn: Option<ArcDto>,
@@ -277,6 +325,9 @@ impl CandidateDto {
             final_arc,
             found: false,
             length: None,
+            climb_angle: None,
+            duration: None,
+            within_limits: None,
             initial_turn: None,
             straight: None,
             final_turn: None,
@@ -300,9 +351,13 @@ pub struct TurnRadiusDto {
 /// The four CSC candidates and the optimal one.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct PlanResponse {
-    /// Id of the shortest found candidate, or null when none was found.
+    /// Id of the shortest found candidate (within `climb_angle_limits` when given), or null when
+    /// there is none.
     #[schema(required = true)]
     pub optimal: Option<CandidateId>,
+    /// Only when `optimal` is null: why, for humans.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
     /// `|goal - start|`, metres.
     pub distance: f64,
     /// `4 r_v`, metres: the existence threshold the distance exceeds.
@@ -390,6 +445,10 @@ pub struct RouteRequest {
     #[serde(default)]
     #[schema(exclusive_minimum = 0.0, example = 25.0)]
     pub sample_step: Option<f64>,
+    /// If given, every leg flies the shortest candidate within the limits, and free directions
+    /// are chosen within them.
+    #[serde(default)]
+    pub climb_angle_limits: Option<ClimbLimitsDto>,
 }
 
 /// One leg of a route: the optimal candidate of `/v1/plan` from waypoint `from` to `to`.
@@ -415,12 +474,17 @@ pub struct LegDto {
 pub struct RouteSampleDto {
     /// Distance flown from the route's first waypoint, metres.
     pub s: f64,
+    /// Only with a known airspeed: time from the first waypoint, seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
     /// Index of the leg the point is on (a waypoint starts the leg after it).
     pub leg: usize,
     /// Position, metres.
     pub position: Vec3,
     /// Unit flight direction.
     pub direction: Vec3,
+    /// Climb angle of the direction, radians.
+    pub climb_angle: f64,
 }
 
 /// The shortest route found through the waypoints.

@@ -95,6 +95,10 @@ impl PlanResponse {
             Some(id) => candidate_id(&mut out, id),
             None => out.raw("null"),
         }
+        if let Some(reason) = &self.reason {
+            out.raw(",\"reason\":");
+            out.string(reason);
+        }
         out.raw(",\"distance\":");
         out.number(self.distance);
         out.raw(",\"min_distance\":");
@@ -149,6 +153,20 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
     if let Some(length) = c.length {
         out.raw(",\"length\":");
         out.number(length);
+    }
+    if let Some(climb) = &c.climb_angle {
+        out.raw(",\"climb_angle\":{\"min\":");
+        out.number(climb.min);
+        out.raw(",\"max\":");
+        out.number(climb.max);
+        out.raw("}");
+    }
+    if let Some(duration) = c.duration {
+        out.raw(",\"duration\":");
+        out.number(duration);
+    }
+    if let Some(within) = c.within_limits {
+        out.raw(if within { ",\"within_limits\":true" } else { ",\"within_limits\":false" });
     }
     if let Some(a) = &c.initial_turn {
         out.raw(",\"initial_turn\":");
@@ -218,10 +236,16 @@ fn straight(out: &mut Out, s: &StraightDto) {
 fn sample(out: &mut Out, s: &SampleDto) {
     out.raw("{\"s\":");
     out.number(s.s);
+    if let Some(t) = s.t {
+        out.raw(",\"t\":");
+        out.number(t);
+    }
     out.raw(",\"position\":");
     out.vec3(&s.position);
     out.raw(",\"direction\":");
     out.vec3(&s.direction);
+    out.raw(",\"climb_angle\":");
+    out.number(s.climb_angle);
     out.raw("}");
 }
 
@@ -240,6 +264,7 @@ fn verification(out: &mut Out, v: &VerificationDto) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::api::dto::ClimbRangeDto;
 
     fn arc_dto(seed: f64) -> ArcDto {
         ArcDto {
@@ -261,6 +286,13 @@ mod tests {
             final_arc: ArcKindDto::Long,
             found: true,
             length: Some(742.1491),
+            climb_angle: Some(ClimbRangeDto { min: -0.25, max: std::f64::consts::FRAC_PI_2 }),
+            duration: (!matches!(id, CandidateId::Csc2)).then_some(49.47660463089537),
+            within_limits: match id {
+                CandidateId::Csc1 => Some(true),
+                CandidateId::Csc4 => Some(false),
+                _ => None,
+            },
             initial_turn: Some(arc_dto(1.5)),
             straight: Some(StraightDto {
                 start: Vec3([1.0, 2.0, 3.0]),
@@ -303,12 +335,15 @@ mod tests {
         let samples = (0..3)
             .map(|i| SampleDto {
                 s: f64::from(i) * 0.1,
+                t: (i != 1).then(|| f64::from(i) / 15.0),
                 position: Vec3([f64::from(i), 1e-9, -1e9]),
                 direction: Vec3([1.0, 0.0, -0.0]),
+                climb_angle: -0.0,
             })
             .collect();
         let response = PlanResponse {
             optimal: Some(CandidateId::Csc3),
+            reason: None,
             distance: 787.4007874011811,
             min_distance: 458.2571686,
             turn_radius: TurnRadiusDto { horizontal: 34.3, vertical: 114.56429216 },
@@ -336,6 +371,7 @@ mod tests {
         }
         let response = PlanResponse {
             optimal: Some(CandidateId::Csc1),
+            reason: None,
             distance: 1.0,
             min_distance: 0.5,
             turn_radius: TurnRadiusDto { horizontal: 1.0, vertical: 2.0 },
@@ -350,6 +386,7 @@ mod tests {
     fn nothing_found_and_non_finite_numbers_are_written_as_serde_writes_them() {
         let response = PlanResponse {
             optimal: None,
+            reason: Some("no \"candidate\"\n".into()),
             distance: f64::NAN,
             min_distance: f64::INFINITY,
             turn_radius: TurnRadiusDto { horizontal: f64::NEG_INFINITY, vertical: 1.0 },

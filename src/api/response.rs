@@ -1,13 +1,13 @@
 //! Domain result -> response DTO.
 
 use super::dto::{
-    ArcDto, ArcKindDto, CandidateDto, CandidateId, LegDto, PlanResponse, RouteResponse, RouteSampleDto,
-    SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
+    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, LegDto, PlanResponse, RouteResponse,
+    RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
 };
 use super::validate::{PlanInput, RouteInput};
 use crate::mission::{Route, Table};
-use crate::model::Vehicle;
-use crate::path::sample;
+use crate::model::{ClimbLimits, Vehicle};
+use crate::path::{climb_range, optimal_within, sample};
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan};
 
 impl From<CscType> for CandidateId {
@@ -45,9 +45,35 @@ impl From<&Arc> for ArcDto {
     }
 }
 
+/// What a response adds to a path beyond its geometry.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Flight {
+    /// The airspeed, when known (m/s): then time along paths.
+    pub airspeed: Option<f64>,
+    /// Climb-angle limits, when given: then `within_limits`.
+    pub limits: Option<ClimbLimits>,
+}
+
+impl Flight {
+    /// Seconds to fly `s` metres, with a known airspeed.
+    pub fn time(&self, s: f64) -> Option<f64> {
+        self.airspeed.map(|va| s / va)
+    }
+}
+
+/// Why a plan has no optimal candidate.
+pub fn no_optimal_reason(plan: &Plan) -> &'static str {
+    if plan.candidates.iter().any(|c| c.path().is_some()) {
+        "no found candidate keeps its climb angle within climb_angle_limits"
+    } else {
+        "no candidate type has a path for these poses"
+    }
+}
+
 /// The response for `plan` of `input`.
 pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
     let problem = &input.problem;
+    let flight = Flight { airspeed: input.airspeed, limits: input.climb_limits };
     let candidates = plan
         .candidates
         .iter()
@@ -55,14 +81,16 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
             let kind = c.kind();
             match c {
                 Candidate::Found(path) => {
-                    let mut dto = found_candidate(path);
+                    let mut dto = found_candidate(path, &flight);
                     dto.samples = input.sample_step.map(|step| {
                         sample(path, problem, step)
                             .into_iter()
                             .map(|p| SampleDto {
                                 s: p.s,
+                                t: flight.time(p.s),
                                 position: p.position.into(),
                                 direction: p.direction.into(),
+                                climb_angle: p.climb_angle(),
                             })
                             .collect()
                     });
@@ -77,8 +105,10 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
             }
         })
         .collect();
+    let optimal = optimal_within(plan, input.climb_limits.as_ref());
     PlanResponse {
-        optimal: plan.optimal.map(Into::into),
+        optimal: optimal.map(Into::into),
+        reason: optimal.is_none().then(|| no_optimal_reason(plan).to_owned()),
         distance: problem.distance(),
         min_distance: problem.min_distance(),
         turn_radius: turn_radius(problem.vehicle()),
@@ -86,12 +116,16 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
     }
 }
 
-/// A found candidate with its geometry and verification, without samples.
-pub fn found_candidate(path: &CscPath) -> CandidateDto {
+/// A found candidate with its geometry, flight data and verification, without samples.
+pub fn found_candidate(path: &CscPath, flight: &Flight) -> CandidateDto {
     let kind = path.kind;
     let mut dto = CandidateDto::bare(kind.into(), kind.initial().into(), kind.final_().into());
     dto.found = true;
     dto.length = Some(path.length);
+    let climb = climb_range(path);
+    dto.climb_angle = Some(ClimbRangeDto { min: climb.min, max: climb.max });
+    dto.duration = flight.time(path.length);
+    dto.within_limits = flight.limits.map(|l| l.allow(climb.min, climb.max));
     dto.initial_turn = Some((&path.initial).into());
     dto.straight = Some(StraightDto {
         start: path.straight.start.into(),
@@ -115,6 +149,7 @@ fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
 
 /// The response for `route` of `input`.
 pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
+    let flight = Flight { airspeed: input.airspeed, limits: input.mission.climb_limits() };
     let legs = route
         .legs
         .iter()
@@ -126,7 +161,7 @@ pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
                 to: i + 1,
                 optimal: path.kind.into(),
                 length: path.length,
-                candidate: found_candidate(path),
+                candidate: found_candidate(path, &flight),
             }
         })
         .collect();
@@ -135,13 +170,13 @@ pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
         directions: route.directions.iter().map(|d| d.into_inner().into()).collect(),
         legs,
         turn_radius: turn_radius(input.mission.vehicle()),
-        samples: input.sample_step.map(|step| route_samples(route, step)),
+        samples: input.sample_step.map(|step| route_samples(route, step, &flight)),
     }
 }
 
 /// Samples every `step` metres along each leg, from each leg's first waypoint; a waypoint between
 /// two legs is the first sample of the second, and the route ends with its last waypoint exactly.
-fn route_samples(route: &Route, step: f64) -> Vec<RouteSampleDto> {
+fn route_samples(route: &Route, step: f64, flight: &Flight) -> Vec<RouteSampleDto> {
     let mut out = Vec::with_capacity(route_sample_count(route, step));
     let mut offset = 0.0;
     let last = route.legs.len() - 1;
@@ -151,9 +186,11 @@ fn route_samples(route: &Route, step: f64) -> Vec<RouteSampleDto> {
         let keep = if i == last { samples.len() } else { samples.len() - 1 };
         out.extend(samples[..keep].iter().map(|p| RouteSampleDto {
             s: offset + p.s,
+            t: flight.time(offset + p.s),
             leg: i,
             position: p.position.into(),
             direction: p.direction.into(),
+            climb_angle: p.climb_angle(),
         }));
         offset += path.length;
     }

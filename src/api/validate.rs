@@ -5,10 +5,14 @@
 
 use nalgebra::Vector3;
 
-use super::dto::{FieldError, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto};
+use super::dto::{
+    ClimbLimitsDto, FieldError, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto,
+};
 use super::error::ApiError;
 use crate::mission::{Mission, Waypoint};
-use crate::model::{End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction};
+use crate::model::{
+    ClimbLimits, End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction,
+};
 
 /// A validated planning request.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +21,10 @@ pub struct PlanInput {
     pub problem: Problem,
     /// Sampling step in metres, if samples were asked for (finite, > 0).
     pub sample_step: Option<f64>,
+    /// The airspeed when the request gave it (m/s), for time along paths.
+    pub airspeed: Option<f64>,
+    /// Climb-angle limits, if given.
+    pub climb_limits: Option<ClimbLimits>,
 }
 
 impl TryFrom<PlanRequest> for PlanInput {
@@ -28,6 +36,7 @@ impl TryFrom<PlanRequest> for PlanInput {
         let goal = pose(&req.goal, "/goal", &mut errors);
         let vehicle = vehicle(&req.vehicle, &mut errors);
         let sample_step = sample_step(req.sample_step, &mut errors);
+        let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
         let (Some(start), Some(goal), Some(vehicle)) = (start, goal, vehicle) else {
             return Err(ApiError::Invalid(errors));
         };
@@ -43,7 +52,12 @@ impl TryFrom<PlanRequest> for PlanInput {
             }
             other => ApiError::field("/goal/position", other.to_string()),
         })?;
-        Ok(Self { problem, sample_step })
+        Ok(Self {
+            problem,
+            sample_step,
+            airspeed: known_airspeed(&req.vehicle),
+            climb_limits: climb_limits.flatten(),
+        })
     }
 }
 
@@ -54,6 +68,8 @@ pub struct RouteInput {
     pub mission: Mission,
     /// Sampling step in metres, if samples were asked for (finite, > 0).
     pub sample_step: Option<f64>,
+    /// The airspeed when the request gave it (m/s), for time along the route.
+    pub airspeed: Option<f64>,
 }
 
 /// Validates a route request with at most `max_waypoints` waypoints.
@@ -87,8 +103,9 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         .collect();
     let vehicle = vehicle(&req.vehicle, &mut errors);
     let sample_step = sample_step(req.sample_step, &mut errors);
-    let (Some(waypoints), Some(vehicle), true) =
-        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, errors.is_empty())
+    let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
+    let (Some(waypoints), Some(vehicle), Some(climb_limits), true) =
+        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, climb_limits, errors.is_empty())
     else {
         return Err(ApiError::Invalid(errors));
     };
@@ -102,7 +119,11 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
                 .collect(),
         )
     })?;
-    Ok(RouteInput { mission, sample_step })
+    Ok(RouteInput {
+        mission: mission.with_climb_limits(climb_limits),
+        sample_step,
+        airspeed: known_airspeed(&req.vehicle),
+    })
 }
 
 /// A validated table request.
@@ -183,6 +204,27 @@ fn direction_detail(e: &ModelError) -> String {
     }
 }
 
+/// The airspeed a request gave (the performance form always does; the radii form may).
+fn known_airspeed(dto: &VehicleDto) -> Option<f64> {
+    dto.airspeed
+}
+
+/// `Some(None)` when absent, `Some(Some(limits))` when valid, `None` (and a field error) otherwise.
+fn climb_limits(dto: Option<ClimbLimitsDto>, errors: &mut Vec<FieldError>) -> Option<Option<ClimbLimits>> {
+    let Some(dto) = dto else { return Some(None) };
+    match ClimbLimits::new(dto.min, dto.max) {
+        Ok(limits) => Some(Some(limits)),
+        Err(e) => {
+            let pointer = if (-std::f64::consts::FRAC_PI_2..=0.0).contains(&dto.min) { "max" } else { "min" };
+            errors.push(FieldError {
+                pointer: format!("/climb_angle_limits/{pointer}"),
+                detail: e.to_string(),
+            });
+            None
+        }
+    }
+}
+
 /// `sample_step` if absent or a finite positive number of metres; otherwise a field error.
 fn sample_step(step: Option<f64>, errors: &mut Vec<FieldError>) -> Option<f64> {
     match step {
@@ -217,8 +259,11 @@ fn pose(dto: &PoseDto, at: &str, errors: &mut Vec<FieldError>) -> Option<Pose> {
 }
 
 fn vehicle(dto: &VehicleDto, errors: &mut Vec<FieldError>) -> Option<Vehicle> {
-    let performance = dto.airspeed.is_some() || dto.max_load_factor.is_some() || dto.gravity.is_some();
+    // The radii form may carry an airspeed (for time); load factor and gravity are the performance
+    // form's alone.
     let radii = dto.horizontal_turn_radius.is_some() || dto.vertical_turn_radius.is_some();
+    let performance =
+        dto.max_load_factor.is_some() || dto.gravity.is_some() || (dto.airspeed.is_some() && !radii);
     let mut missing = |field: &str, form: &str| {
         errors.push(FieldError {
             pointer: format!("/vehicle/{field}"),
@@ -257,6 +302,13 @@ fn vehicle(dto: &VehicleDto, errors: &mut Vec<FieldError>) -> Option<Vehicle> {
                 }
                 return None;
             };
+            if let Some(va) = dto.airspeed.filter(|va| !(va.is_finite() && *va > 0.0)) {
+                errors.push(FieldError {
+                    pointer: "/vehicle/airspeed".into(),
+                    detail: ModelError::Airspeed(va).to_string(),
+                });
+                return None;
+            }
             Vehicle::from_radii(rh, rv)
         }
     };

@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use nalgebra::{Unit, Vector3};
 
 use crate::deadline::{Deadline, Stopped};
-use crate::model::{End, ModelError, Pose, Problem, Vehicle};
+use crate::model::{ClimbLimits, End, ModelError, Pose, Problem, Vehicle};
 
 pub use route::{Leg, Route, RouteError, RouteOptions, route};
 pub use table::{Table, table};
@@ -57,6 +57,7 @@ impl LegError {
 pub struct Mission {
     waypoints: Vec<Waypoint>,
     vehicle: Vehicle,
+    climb_limits: Option<ClimbLimits>,
 }
 
 /// A direction for checking what does not depend on directions.
@@ -82,7 +83,18 @@ impl Mission {
                     .map(|error| LegError { leg, error })
             })
             .collect();
-        if errors.is_empty() { Ok(Self { waypoints, vehicle }) } else { Err(errors) }
+        if errors.is_empty() { Ok(Self { waypoints, vehicle, climb_limits: None }) } else { Err(errors) }
+    }
+
+    /// The same mission flown within `limits`: every leg is the shortest candidate whose climb angle
+    /// stays within them (a direction outside them makes every leg through it infeasible).
+    pub fn with_climb_limits(self, limits: Option<ClimbLimits>) -> Self {
+        Self { climb_limits: limits, ..self }
+    }
+
+    /// The climb-angle limits, if any.
+    pub fn climb_limits(&self) -> Option<ClimbLimits> {
+        self.climb_limits
     }
 
     /// The waypoints, in order.
@@ -109,16 +121,23 @@ impl Mission {
     }
 }
 
-/// The work of one mission request: its deadline, and how many plans it has made.
+/// The work of one mission request: its deadline, the climb limits its legs keep, and how many
+/// plans it has made.
 #[derive(Debug)]
 pub(crate) struct Work<'a> {
     deadline: &'a Deadline,
+    limits: Option<ClimbLimits>,
     plans: AtomicUsize,
 }
 
 impl<'a> Work<'a> {
-    pub fn new(deadline: &'a Deadline) -> Self {
-        Self { deadline, plans: AtomicUsize::new(0) }
+    pub fn new(deadline: &'a Deadline, limits: Option<ClimbLimits>) -> Self {
+        Self { deadline, limits, plans: AtomicUsize::new(0) }
+    }
+
+    /// The candidate a leg flies: the shortest found within the limits.
+    pub fn optimal(&self, plan: &crate::solver::Plan) -> Option<crate::solver::CscType> {
+        crate::path::optimal_within(plan, self.limits.as_ref())
     }
 
     /// Plans `problem`, checking the deadline first.
@@ -128,9 +147,10 @@ impl<'a> Work<'a> {
         Ok(crate::solver::plan(problem))
     }
 
-    /// The optimal length of `problem` (`None` when no type exists).
+    /// The optimal length of `problem` within the limits (`None` when no candidate is).
     pub fn optimal_length(&self, problem: &Problem) -> Result<Option<f64>, Stopped> {
-        Ok(self.plan(problem)?.optimal_path().map(|p| p.length))
+        let plan = self.plan(problem)?;
+        Ok(self.optimal(&plan).and_then(|k| plan.candidates[k as usize].path()).map(|p| p.length))
     }
 
     /// Plans made so far.

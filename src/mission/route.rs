@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use super::{Mission, Work};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
-use crate::solver::{CscPath, Plan};
+use crate::solver::{CscPath, CscType, Plan};
 
 /// How free directions are searched.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,19 +49,22 @@ impl Default for RouteOptions {
     }
 }
 
-/// One leg of a route: its problem and its plan, whose optimal candidate is the leg.
+/// One leg of a route: its problem and its plan, whose optimal candidate (within the mission's
+/// climb limits) is the leg.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Leg {
     /// Waypoint `from` to waypoint `from + 1`, with the route's directions there.
     pub problem: Problem,
-    /// The four candidates of the leg; the optimal one is flown.
+    /// The four candidates of the leg.
     pub plan: Plan,
+    /// The candidate flown.
+    pub flown: CscType,
 }
 
 impl Leg {
-    /// The leg's path: the optimal candidate.
+    /// The leg's path: the candidate flown.
     pub fn path(&self) -> &CscPath {
-        self.plan.optimal_path().expect("a route's legs all have a path")
+        self.plan.candidates[self.flown as usize].path().expect("a leg flies a found candidate")
     }
 }
 
@@ -126,7 +129,7 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
 /// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
 /// [`RouteError::Stopped`] when `deadline` passes.
 pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
-    let work = Work::new(deadline);
+    let work = Work::new(deadline, mission.climb_limits());
     let mut directions = layered_search(mission, options, &work)?;
     if options.refine {
         refine(mission, options, &work, &mut directions)?;
@@ -135,7 +138,10 @@ pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> 
         .into_par_iter()
         .map(|leg| {
             let problem = mission.leg_problem(leg, directions[leg], directions[leg + 1]);
-            Ok(Leg { plan: work.plan(&problem)?, problem })
+            let plan = work.plan(&problem)?;
+            // The directions were chosen from these very plans: every leg has its candidate.
+            let flown = work.optimal(&plan).expect("the search chose directions with a path for every leg");
+            Ok(Leg { plan, problem, flown })
         })
         .collect::<Result<Vec<_>, Stopped>>()?;
     // The directions were chosen from these very plans' lengths: every leg has its path.

@@ -28,7 +28,7 @@ pub struct Table {
 /// [`Stopped`] when `deadline` passes.
 pub fn table(poses: &[Pose], vehicle: &Vehicle, deadline: &Deadline) -> Result<Table, Stopped> {
     let n = poses.len();
-    let work = Work::new(deadline);
+    let work = Work::new(deadline, None);
     let flat = (0..n * n)
         .into_par_iter()
         .map(|k| {

@@ -284,34 +284,3 @@ fn the_direct_response_writer_matches_serde_on_every_reference_case() {
         );
     }
 }
-
-/// Every field README.md shows (except its `"...": "..."` elisions) equals the live response.
-fn assert_subset(shown: &Value, actual: &Value, at: &str) {
-    match (shown, actual) {
-        (Value::Object(s), Value::Object(a)) => {
-            for (k, v) in s.iter().filter(|(k, _)| k.as_str() != "...") {
-                let inner = a
-                    .get(k)
-                    .unwrap_or_else(|| panic!("README shows {at}/{k}, the service has no such field"));
-                assert_subset(v, inner, &format!("{at}/{k}"));
-            }
-        }
-        (Value::Array(s), Value::Array(a)) => {
-            assert_eq!(s.len(), a.len(), "README shows {} items at {at}", s.len());
-            for (i, (v, w)) in s.iter().zip(a).enumerate() {
-                assert_subset(v, w, &format!("{at}/{i}"));
-            }
-        }
-        _ => assert_eq!(shown, actual, "README.md is out of date at {at}"),
-    }
-}
-
-#[tokio::test]
-async fn the_readme_example_prints_what_the_readme_shows() {
-    let readme = include_str!("../../README.md");
-    let after = readme.split("prints (trimmed").nth(1).expect("the README's example output");
-    let block = after.split("```json").nth(1).and_then(|b| b.split("```").next()).expect("a json block");
-    let shown: Value = serde_json::from_str(block).expect("the README's example output is JSON");
-    let actual = plan(&figure4()).await.json();
-    assert_subset(&shown, &actual, "");
-}

@@ -3,10 +3,12 @@
 
 mod cli_settings;
 mod common;
+mod flight_data;
 mod http_errors;
 mod http_missions;
 mod http_plan;
 mod http_socket;
+mod readme;
 mod solver_degenerate;
 mod solver_dubins;
 mod solver_properties;
