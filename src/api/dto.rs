@@ -3,6 +3,10 @@
 //! Request DTOs only describe JSON; they become domain types in [`super::validate`]. Response DTOs
 //! are built from the solver's domain result and carry nothing the solver did not compute.
 
+// ClimbLimitsDto's schema bounds are pi/2 written out (utoipa's attributes take literals, and the
+// lint cannot be allowed on the derive's generated impl alone).
+#![allow(clippy::approx_constant)]
+
 use serde::{Deserialize, Serialize};
 use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, Type};
 use utoipa::openapi::{RefOr, schema::SchemaType};
@@ -147,8 +151,6 @@ pub struct PlanRequest {
 }
 
 /// Bounds on the climb angle (radians above the horizontal) anywhere along a path.
-// The schema's bounds are pi/2 written out: utoipa's attributes take literals.
-#[allow(clippy::approx_constant)]
 #[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[schema(as = ClimbAngleLimits)]
