@@ -151,7 +151,7 @@ mod over_http {
         );
         for (name, mut req, limit) in cases.into_iter().take(10) {
             let free = plan(&req).await.json();
-            req["climb_angle_limits"] = json!({"min": -1.5707963267948966, "max": limit});
+            req["climb_angle_limits"] = json!({"min": -std::f64::consts::FRAC_PI_2, "max": limit});
             let limited = plan(&req).await.json();
             let expected = candidates(&limited)
                 .iter()

@@ -2,7 +2,7 @@
 
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
-use serde_json::{Value, json};
+use serde_json::json;
 
 use crate::common::{app, check_arc, figure4, paper_law, plan, reference_cases, send, v3};
 
