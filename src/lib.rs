@@ -20,6 +20,7 @@
 pub mod api;
 pub mod compute;
 pub mod deadline;
+pub mod export;
 pub mod mission;
 pub mod model;
 pub mod openapi;

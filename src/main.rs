@@ -43,6 +43,9 @@ struct Cli {
     /// Retry-After.
     #[arg(long, env = "COMPUTE_QUEUE", default_value_t = api::DEFAULT_COMPUTE_QUEUE)]
     compute_queue: usize,
+    /// Largest number of waypoints in one mission file (?format=qgc or wpl).
+    #[arg(long, env = "MAX_MISSION_ITEMS", default_value_t = api::DEFAULT_MAX_MISSION_ITEMS)]
+    max_mission_items: usize,
     /// Browser origins allowed by CORS, comma-separated (e.g. `https://gcs.example.org`). None by default.
     #[arg(long, env = "CORS_ORIGINS", value_delimiter = ',')]
     cors_origins: Vec<String>,
@@ -157,6 +160,7 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         ("--max-table-cells", cli.max_table_cells, 1, api::MAX_TABLE_CELLS_LIMIT),
         ("--compute-threads", cli.compute_threads, 0, api::MAX_COMPUTE_LIMIT),
         ("--compute-queue", cli.compute_queue, 1, api::MAX_COMPUTE_LIMIT),
+        ("--max-mission-items", cli.max_mission_items, 2, api::MAX_MISSION_ITEMS_LIMIT),
     ];
     for (flag, value, lo, hi) in ranges {
         if !(lo..=hi).contains(&value) {
@@ -178,6 +182,7 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         max_table_cells: cli.max_table_cells,
         compute_threads: cli.compute_threads,
         compute_queue: cli.compute_queue,
+        max_mission_items: cli.max_mission_items,
     })
 }
 

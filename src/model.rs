@@ -75,6 +75,19 @@ pub enum ModelError {
     /// A direction is not finite or too short to normalise.
     #[error("direction must be finite with norm >= {MIN_DIRECTION_NORM:e}, got norm {0:e}")]
     Direction(f64),
+    /// The origin must be a point on or near the ellipsoid.
+    #[error(
+        "origin must have latitude in [-90, 90] and longitude in [-180, 180] degrees and altitude within +-1e7 m, got \
+         {latitude}, {longitude}, {altitude}"
+    )]
+    Origin {
+        /// Given latitude, degrees.
+        latitude: f64,
+        /// Given longitude, degrees.
+        longitude: f64,
+        /// Given altitude, metres.
+        altitude: f64,
+    },
     /// Climb-angle limits must be finite with `-pi/2 <= min <= 0 <= max <= pi/2`.
     #[error(
         "climb_angle_limits must be finite radians with -pi/2 <= min <= 0 <= max <= pi/2, got min {min}, max {max}"
@@ -380,6 +393,48 @@ impl ClimbLimits {
     /// Whether climb angles from `lowest` to `highest` stay within the limits (inclusive).
     pub fn allow(&self, lowest: f64, highest: f64) -> bool {
         lowest >= self.min && highest <= self.max
+    }
+}
+
+/// The WGS-84 point at the local frame's origin: the frame is then east-north-up on the tangent
+/// plane there (x east, y north, z up along the ellipsoid normal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Origin {
+    latitude: f64,
+    longitude: f64,
+    altitude: f64,
+}
+
+impl Origin {
+    /// An origin from latitude and longitude in degrees and ellipsoidal height in metres.
+    ///
+    /// # Errors
+    /// [`ModelError::Origin`] unless the latitude is in `[-90, 90]`, the longitude in
+    /// `[-180, 180]` and the height finite within `+-1e7` m.
+    pub fn new(latitude: f64, longitude: f64, altitude: f64) -> Result<Self, ModelError> {
+        if (-90.0..=90.0).contains(&latitude)
+            && (-180.0..=180.0).contains(&longitude)
+            && (-1e7..=1e7).contains(&altitude)
+        {
+            Ok(Self { latitude, longitude, altitude })
+        } else {
+            Err(ModelError::Origin { latitude, longitude, altitude })
+        }
+    }
+
+    /// Latitude, degrees.
+    pub fn latitude(&self) -> f64 {
+        self.latitude
+    }
+
+    /// Longitude, degrees.
+    pub fn longitude(&self) -> f64 {
+        self.longitude
+    }
+
+    /// Ellipsoidal height, metres.
+    pub fn altitude(&self) -> f64 {
+        self.altitude
     }
 }
 

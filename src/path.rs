@@ -83,6 +83,50 @@ pub fn sample(path: &CscPath, problem: &Problem, step: f64) -> Vec<PathPose> {
     out
 }
 
+/// Poses along `path` at its ends, its tangent points, and along each arc so closely that no straight
+/// line between consecutive poses strays more than `tolerance` metres from the arc: what an
+/// autopilot that flies straight lines between mission waypoints needs.
+///
+/// A chord spanning `theta` radians of an arc of radius `r` strays `r (1 - cos(theta / 2))` from
+/// it at its middle, so each arc is cut into `ceil(angle / theta_max)` equal pieces with
+/// `theta_max = 2 acos(1 - tolerance / r)` (at most a quarter turn, so that a waypoint list always
+/// shows which way the arc turns). A zero-length piece adds no pose.
+pub fn mission_poses(path: &CscPath, problem: &Problem, tolerance: f64) -> Vec<PathPose> {
+    let mut out = vec![PathPose {
+        s: 0.0,
+        position: problem.start().position,
+        direction: problem.start().direction.into_inner(),
+    }];
+    let arc_poses = |arc: &Arc, offset: f64, out: &mut Vec<PathPose>| {
+        if arc.length <= 0.0 {
+            return;
+        }
+        let theta_max = (2.0 * (1.0 - (tolerance / arc.radius).min(1.0)).acos()).min(PI / 2.0);
+        let pieces = (arc.angle / theta_max).ceil().max(1.0) as usize;
+        for k in 1..=pieces {
+            let s = arc.length * k as f64 / pieces as f64;
+            let (position, direction) = arc.pose_at(s);
+            out.push(PathPose { s: offset + s, position, direction });
+        }
+    };
+    arc_poses(&path.initial, 0.0, &mut out);
+    if path.straight.length > 0.0 {
+        out.push(pose_at(path, path.initial.length + path.straight.length));
+    }
+    arc_poses(&path.final_arc, path.initial.length + path.straight.length, &mut out);
+    // The goal exactly, in place of the last arc pose (or the straight's end) computed on the path.
+    let goal = PathPose {
+        s: path.length,
+        position: problem.goal().position,
+        direction: problem.goal().direction.into_inner(),
+    };
+    if out.len() > 1 {
+        out.pop();
+    }
+    out.push(goal);
+    out
+}
+
 /// The climb angle of a unit flight direction: `asin` of its z component, radians, in
 /// `[-pi/2, pi/2]` (positive climbing).
 pub fn climb_angle(direction: &Vector3<f64>) -> f64 {

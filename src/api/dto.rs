@@ -148,6 +148,32 @@ pub struct PlanRequest {
     /// candidate whose climb angle stays within the limits everywhere.
     #[serde(default)]
     pub climb_angle_limits: Option<ClimbLimitsDto>,
+    /// If given, the local frame is east-north-up at this WGS-84 point, samples carry `geodetic`,
+    /// and the geodetic formats (`?format=geojson|kml|qgc|wpl`) are available.
+    #[serde(default)]
+    pub origin: Option<OriginDto>,
+    /// For lines without `sample_step` and for mission files (`qgc`, `wpl`): the largest distance,
+    /// metres, that a straight line between consecutive points may stray from an arc. Default 5.
+    #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, example = 5.0)]
+    pub chord_tolerance: Option<f64>,
+}
+
+/// A WGS-84 point: the origin of the local east-north-up frame. `up` is the ellipsoid's normal at
+/// the origin, not altitude: 10 km away, the plane z = 0 is about 8 m above the ellipsoid.
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = Origin)]
+pub struct OriginDto {
+    /// Latitude, degrees north, in `[-90, 90]`.
+    #[schema(minimum = -90.0, maximum = 90.0, example = 47.397742)]
+    pub latitude: f64,
+    /// Longitude, degrees east, in `[-180, 180]`.
+    #[schema(minimum = -180.0, maximum = 180.0, example = 8.545594)]
+    pub longitude: f64,
+    /// Height above the WGS-84 ellipsoid, metres, within +-1e7.
+    #[schema(minimum = -10000000.0, maximum = 10000000.0, example = 488.0)]
+    pub altitude: f64,
 }
 
 /// Bounds on the climb angle (radians above the horizontal) anywhere along a path.
@@ -254,6 +280,11 @@ pub struct SampleDto {
     pub direction: Vec3,
     /// Climb angle of the direction, `asin(direction.z)`, radians.
     pub climb_angle: f64,
+    /// Only with an `origin`: `[latitude, longitude, altitude]`, degrees, degrees, metres above
+    /// the WGS-84 ellipsoid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Vec<f64>>, min_items = 3, max_items = 3)]
+    pub geodetic: Option<[f64; 3]>,
 }
 
 /// What the service's independent geometric check of a path measured (all far below its
@@ -451,6 +482,13 @@ pub struct RouteRequest {
     /// are chosen within them.
     #[serde(default)]
     pub climb_angle_limits: Option<ClimbLimitsDto>,
+    /// As for `/v1/plan`: the WGS-84 origin of the local frame.
+    #[serde(default)]
+    pub origin: Option<OriginDto>,
+    /// As for `/v1/plan`: metres a line between consecutive points may stray from an arc. Default 5.
+    #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, example = 5.0)]
+    pub chord_tolerance: Option<f64>,
 }
 
 /// One leg of a route: the optimal candidate of `/v1/plan` from waypoint `from` to `to`.
@@ -487,6 +525,10 @@ pub struct RouteSampleDto {
     pub direction: Vec3,
     /// Climb angle of the direction, radians.
     pub climb_angle: f64,
+    /// Only with an `origin`: `[latitude, longitude, altitude]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Vec<f64>>, min_items = 3, max_items = 3)]
+    pub geodetic: Option<[f64; 3]>,
 }
 
 /// The shortest route found through the waypoints.
@@ -536,4 +578,25 @@ pub struct TableResponse {
     pub optimal: Vec<Vec<Option<CandidateId>>>,
     /// The vehicle's minimum turn radii.
     pub turn_radius: TurnRadiusDto,
+}
+
+/// `?format=`: how a plan or route is written.
+#[allow(dead_code)] // documents the query parameter; the handler parses it (crate::export::Format)
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum FormatParam {
+    /// The JSON response (`application/json`), the default.
+    Json,
+    /// RFC 7946 GeoJSON (`application/geo+json`), `[longitude, latitude, altitude]`; needs `origin`.
+    Geojson,
+    /// KML 2.2 (`application/vnd.google-earth.kml+xml`), altitudes absolute; needs `origin`.
+    Kml,
+    /// A QGroundControl `.plan` (`application/json`): the optimal path or the route as NAV_WAYPOINT
+    /// items at `chord_tolerance`, frame 3, the origin as home; needs `origin`.
+    Qgc,
+    /// A QGC WPL 110 waypoint file (`text/plain`), the same items, line 0 the origin; needs `origin`.
+    Wpl,
+    /// CSV (`text/csv`), one row per point: `candidate,s,t,x,y,z,dx,dy,dz,climb_angle` and
+    /// `latitude,longitude,altitude` with an origin.
+    Csv,
 }

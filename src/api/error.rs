@@ -33,6 +33,8 @@ pub enum ApiError {
     },
     /// The request would produce more samples than the limit (422).
     TooManySamples(FieldError),
+    /// `?format=` names no format (400).
+    UnknownFormat(String),
     /// No such path (404).
     NotFound(String),
     /// The path exists but not for this method (405).
@@ -63,7 +65,7 @@ impl ApiError {
     /// HTTP status.
     pub fn status(&self) -> StatusCode {
         match self {
-            Self::MalformedJson(_) => StatusCode::BAD_REQUEST,
+            Self::MalformedJson(_) | Self::UnknownFormat(_) => StatusCode::BAD_REQUEST,
             Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             Self::Invalid(_)
@@ -120,6 +122,12 @@ impl ApiError {
             Self::TooManySamples(e) => {
                 ("too-many-samples", "Too many samples requested", e.detail.clone(), vec![e.clone()])
             }
+            Self::UnknownFormat(name) => (
+                "unknown-format",
+                "Unknown format",
+                format!("format `{name}` is not one of json, geojson, kml, qgc, wpl, csv"),
+                vec![],
+            ),
             Self::NotFound(path) => {
                 ("not-found", "No such resource", format!("no resource at `{path}`"), vec![])
             }

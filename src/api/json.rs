@@ -246,6 +246,10 @@ fn sample(out: &mut Out, s: &SampleDto) {
     out.vec3(&s.direction);
     out.raw(",\"climb_angle\":");
     out.number(s.climb_angle);
+    if let Some(g) = &s.geodetic {
+        out.raw(",\"geodetic\":");
+        out.vec3(&Vec3(*g));
+    }
     out.raw("}");
 }
 
@@ -339,6 +343,7 @@ mod tests {
                 position: Vec3([f64::from(i), 1e-9, -1e9]),
                 direction: Vec3([1.0, 0.0, -0.0]),
                 climb_angle: -0.0,
+                geodetic: (i == 2).then_some([47.397742, 8.545594, 488.00000000000006]),
             })
             .collect();
         let response = PlanResponse {

@@ -7,6 +7,7 @@
 pub mod dto;
 pub mod error;
 pub mod extract;
+pub mod formats;
 pub mod json;
 pub mod response;
 pub mod validate;
@@ -15,7 +16,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use axum::extract::{DefaultBodyLimit, Request, State};
+use axum::extract::{DefaultBodyLimit, RawQuery, Request, State};
 use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
@@ -39,6 +40,7 @@ use validate::PlanInput;
 
 use crate::compute::{ComputeError, ComputePool};
 use crate::deadline::Deadline;
+use crate::export::Format;
 use crate::mission::{RouteError, RouteOptions};
 
 /// Default request body limit: 1 MiB.
@@ -53,6 +55,11 @@ pub const DEFAULT_MAX_WAYPOINTS: usize = 100;
 pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
 /// Default number of compute jobs (routes, tables) queued or running at once; past it, a 503.
 pub const DEFAULT_COMPUTE_QUEUE: usize = 64;
+/// Default largest number of waypoints in a mission file (`qgc`, `wpl`): autopilot boards hold
+/// about 500 to 700 items.
+pub const DEFAULT_MAX_MISSION_ITEMS: usize = 500;
+/// Largest `--max-mission-items` accepted at start-up.
+pub const MAX_MISSION_ITEMS_LIMIT: usize = 100_000;
 /// Largest `--max-waypoints` accepted at start-up.
 pub const MAX_WAYPOINTS_LIMIT: usize = 10_000;
 /// Largest `--max-table-cells` accepted at start-up (a 1000-pose table, about a million plans).
@@ -85,6 +92,8 @@ pub struct AppConfig {
     pub compute_threads: usize,
     /// Compute jobs queued or running at once before requests get a 503 with `Retry-After`.
     pub compute_queue: usize,
+    /// Largest number of waypoints in one mission file.
+    pub max_mission_items: usize,
 }
 
 impl Default for AppConfig {
@@ -98,6 +107,7 @@ impl Default for AppConfig {
             max_table_cells: DEFAULT_MAX_TABLE_CELLS,
             compute_threads: 0,
             compute_queue: DEFAULT_COMPUTE_QUEUE,
+            max_mission_items: DEFAULT_MAX_MISSION_ITEMS,
         }
     }
 }
@@ -108,6 +118,7 @@ struct AppState {
     max_samples: usize,
     max_waypoints: usize,
     max_table_cells: usize,
+    max_mission_items: usize,
     request_timeout: Duration,
     pool: ComputePool,
     openapi_json: String,
@@ -157,6 +168,7 @@ pub fn app(config: &AppConfig) -> Router {
         max_samples: config.max_samples,
         max_waypoints: config.max_waypoints,
         max_table_cells: config.max_table_cells,
+        max_mission_items: config.max_mission_items,
         request_timeout: config.request_timeout,
         pool,
         openapi_json: openapi_json(),
@@ -214,28 +226,40 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
     post,
     path = "/v1/plan",
     tag = "planning",
+    params(("format" = Option<dto::FormatParam>, Query, description = "The response's format: json (the default), or an export: geojson, kml, qgc, wpl (these need `origin`), csv")),
     request_body(content = PlanRequest, content_type = "application/json"),
     responses(
-        (status = 200, description = "The four candidates, CSC1..CSC4, and the optimal one", body = PlanResponse),
-        (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 200, description = "The four candidates, CSC1..CSC4, and the optimal one; with ?format=, the same as GeoJSON (one LineString per found candidate), KML (one Placemark per path), a QGC plan or WPL file (the optimal path as waypoints), or CSV (one row per point)", content(
+            (PlanResponse = "application/json"),
+            (String = "application/geo+json"),
+            (String = "application/vnd.google-earth.kml+xml"),
+            (String = "text/plain"),
+            (String = "text/csv"),
+        )),
+        (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
 async fn plan(
     State(state): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
+    let format = formats::format_of(query.as_deref())?;
     let input = PlanInput::try_from(req)?;
     let plan = crate::solver::plan(&input.problem);
     if let Some(step) = input.sample_step {
         check_sample_count(&plan, step, state.max_samples)?;
     }
-    // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
-    let body = response::plan_response(&input, &plan).to_json();
-    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
+    let body = match format {
+        // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
+        Format::Json => response::plan_response(&input, &plan).to_json(),
+        other => formats::plan_export(other, &input, &plan, state.max_mission_items)?,
+    };
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
 /// The shortest route through waypoints, with the free directions chosen.
@@ -248,22 +272,31 @@ async fn plan(
     post,
     path = "/v1/route",
     tag = "missions",
+    params(("format" = Option<dto::FormatParam>, Query, description = "The response's format: json (the default), or an export: geojson, kml, qgc, wpl (these need `origin`), csv")),
     request_body(content = RouteRequest, content_type = "application/json"),
     responses(
-        (status = 200, description = "The route: total length, the direction at every waypoint, and one verified path per leg", body = RouteResponse),
-        (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 200, description = "The route: total length, the direction at every waypoint, and one verified path per leg; with ?format=, the same as GeoJSON (a LineString for the route, a Point per waypoint), KML, a QGC plan or WPL file (the route as waypoints), or CSV", content(
+            (RouteResponse = "application/json"),
+            (String = "application/geo+json"),
+            (String = "application/vnd.google-earth.kml+xml"),
+            (String = "text/plain"),
+            (String = "text/csv"),
+        )),
+        (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
 async fn route(
     State(state): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
     JsonBody(req): JsonBody<RouteRequest>,
 ) -> Result<Response, ApiError> {
+    let format = formats::format_of(query.as_deref())?;
     let input = validate::route_input(req, state.max_waypoints)?;
-    let max_samples = state.max_samples;
+    let (max_samples, max_items) = (state.max_samples, state.max_mission_items);
     let body = state
         .compute(move |deadline| {
             let route = crate::mission::route(&input.mission, &RouteOptions::default(), deadline).map_err(
@@ -287,10 +320,14 @@ async fn route(
                     ));
                 }
             }
-            Ok(serde_json::to_vec(&response::route_response(&input, &route)).expect("a route serialises"))
+            match format {
+                Format::Json => Ok(serde_json::to_vec(&response::route_response(&input, &route))
+                    .expect("a route serialises")),
+                other => formats::route_export(other, &input, &route, max_items),
+            }
         })
         .await??;
-    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
 /// Optimal lengths between every ordered pair of poses.

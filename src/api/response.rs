@@ -5,8 +5,9 @@ use super::dto::{
     RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
 };
 use super::validate::{PlanInput, RouteInput};
+use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
-use crate::model::{ClimbLimits, Vehicle};
+use crate::model::{ClimbLimits, Origin, Vehicle};
 use crate::path::{climb_range, optimal_within, sample};
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan};
 
@@ -52,9 +53,19 @@ pub struct Flight {
     pub airspeed: Option<f64>,
     /// Climb-angle limits, when given: then `within_limits`.
     pub limits: Option<ClimbLimits>,
+    /// The WGS-84 origin, when given: then samples carry `geodetic`.
+    pub origin: Option<Origin>,
 }
 
 impl Flight {
+    /// `[latitude, longitude, altitude]` of a local position, with an origin.
+    pub fn geodetic(&self, position: &nalgebra::Vector3<f64>) -> Option<[f64; 3]> {
+        self.origin.map(|o| {
+            let g = to_geodetic(&o, position);
+            [g.latitude, g.longitude, g.altitude]
+        })
+    }
+
     /// Seconds to fly `s` metres, with a known airspeed.
     pub fn time(&self, s: f64) -> Option<f64> {
         self.airspeed.map(|va| s / va)
@@ -73,7 +84,7 @@ pub fn no_optimal_reason(plan: &Plan) -> &'static str {
 /// The response for `plan` of `input`.
 pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
     let problem = &input.problem;
-    let flight = Flight { airspeed: input.airspeed, limits: input.climb_limits };
+    let flight = Flight { airspeed: input.airspeed, limits: input.climb_limits, origin: input.export.origin };
     let candidates = plan
         .candidates
         .iter()
@@ -91,6 +102,7 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
                                 position: p.position.into(),
                                 direction: p.direction.into(),
                                 climb_angle: p.climb_angle(),
+                                geodetic: flight.geodetic(&p.position),
                             })
                             .collect()
                     });
@@ -149,7 +161,11 @@ fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
 
 /// The response for `route` of `input`.
 pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
-    let flight = Flight { airspeed: input.airspeed, limits: input.mission.climb_limits() };
+    let flight = Flight {
+        airspeed: input.airspeed,
+        limits: input.mission.climb_limits(),
+        origin: input.export.origin,
+    };
     let legs = route
         .legs
         .iter()
@@ -191,6 +207,7 @@ fn route_samples(route: &Route, step: f64, flight: &Flight) -> Vec<RouteSampleDt
             position: p.position.into(),
             direction: p.direction.into(),
             climb_angle: p.climb_angle(),
+            geodetic: flight.geodetic(&p.position),
         }));
         offset += path.length;
     }

@@ -6,12 +6,13 @@
 use nalgebra::Vector3;
 
 use super::dto::{
-    ClimbLimitsDto, FieldError, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto,
+    ClimbLimitsDto, FieldError, OriginDto, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto,
 };
 use super::error::ApiError;
 use crate::mission::{Mission, Waypoint};
 use crate::model::{
-    ClimbLimits, End, ModelError, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction,
+    ClimbLimits, End, ModelError, Origin, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range,
+    unit_direction,
 };
 
 /// A validated planning request.
@@ -25,6 +26,44 @@ pub struct PlanInput {
     pub airspeed: Option<f64>,
     /// Climb-angle limits, if given.
     pub climb_limits: Option<ClimbLimits>,
+    /// What the request says about exports: origin and chord tolerance.
+    pub export: ExportInput,
+}
+
+/// Default `chord_tolerance`, metres.
+pub const DEFAULT_CHORD_TOLERANCE: f64 = 5.0;
+
+/// A request's export settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExportInput {
+    /// The WGS-84 origin of the local frame, if given.
+    pub origin: Option<Origin>,
+    /// Metres a straight line between exported points may stray from an arc.
+    pub chord_tolerance: f64,
+}
+
+fn export_input(
+    origin: Option<OriginDto>,
+    tolerance: Option<f64>,
+    errors: &mut Vec<FieldError>,
+) -> ExportInput {
+    let origin = origin.and_then(|o| {
+        Origin::new(o.latitude, o.longitude, o.altitude)
+            .map_err(|e| errors.push(FieldError { pointer: "/origin".into(), detail: e.to_string() }))
+            .ok()
+    });
+    let chord_tolerance = match tolerance {
+        None => DEFAULT_CHORD_TOLERANCE,
+        Some(t) if t.is_finite() && t > 0.0 => t,
+        Some(t) => {
+            errors.push(FieldError {
+                pointer: "/chord_tolerance".into(),
+                detail: format!("chord_tolerance must be a finite number of metres > 0, got {t}"),
+            });
+            DEFAULT_CHORD_TOLERANCE
+        }
+    };
+    ExportInput { origin, chord_tolerance }
 }
 
 impl TryFrom<PlanRequest> for PlanInput {
@@ -37,6 +76,7 @@ impl TryFrom<PlanRequest> for PlanInput {
         let vehicle = vehicle(&req.vehicle, &mut errors);
         let sample_step = sample_step(req.sample_step, &mut errors);
         let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
+        let export = export_input(req.origin, req.chord_tolerance, &mut errors);
         let (Some(start), Some(goal), Some(vehicle)) = (start, goal, vehicle) else {
             return Err(ApiError::Invalid(errors));
         };
@@ -57,6 +97,7 @@ impl TryFrom<PlanRequest> for PlanInput {
             sample_step,
             airspeed: known_airspeed(&req.vehicle),
             climb_limits: climb_limits.flatten(),
+            export,
         })
     }
 }
@@ -70,6 +111,8 @@ pub struct RouteInput {
     pub sample_step: Option<f64>,
     /// The airspeed when the request gave it (m/s), for time along the route.
     pub airspeed: Option<f64>,
+    /// What the request says about exports.
+    pub export: ExportInput,
 }
 
 /// Validates a route request with at most `max_waypoints` waypoints.
@@ -104,6 +147,7 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
     let vehicle = vehicle(&req.vehicle, &mut errors);
     let sample_step = sample_step(req.sample_step, &mut errors);
     let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
+    let export = export_input(req.origin, req.chord_tolerance, &mut errors);
     let (Some(waypoints), Some(vehicle), Some(climb_limits), true) =
         (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, climb_limits, errors.is_empty())
     else {
@@ -123,6 +167,7 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         mission: mission.with_climb_limits(climb_limits),
         sample_step,
         airspeed: known_airspeed(&req.vehicle),
+        export,
     })
 }
 
