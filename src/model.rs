@@ -254,7 +254,13 @@ impl Vehicle {
         if !(load_factor.is_finite() && m.is_finite() && airspeed.is_finite()) {
             return Err(ModelError::Unrepresentable { horizontal, vertical });
         }
-        Self::finish(airspeed, load_factor, STANDARD_GRAVITY, m, c)
+        // The radii are reported as given: recomputed from (c, m) they would come back an ulp off
+        // (100 as 100.00000000000001). The law itself keeps (c, m), a relative ulp from them.
+        Self::finish(airspeed, load_factor, STANDARD_GRAVITY, m, c).map(|v| Self {
+            r_h: horizontal,
+            r_v: vertical,
+            ..v
+        })
     }
 
     fn finish(airspeed: f64, load_factor: f64, gravity: f64, m: f64, c: f64) -> Result<Self, ModelError> {
@@ -534,6 +540,16 @@ mod tests {
         let textbook =
             15.0f64.powi(2) / (9.81 * (-psi.sin() + (1.2002f64.powi(2) + psi.sin().powi(2) - 1.0).sqrt()));
         assert_relative_eq!(v.radius(psi), textbook, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn radii_are_reported_exactly_as_given() {
+        for (rh, rv) in [(25.5, 100.0), (34.55814272915891, 114.56433474782102), (1e-3, 1.0 + 1e-12)] {
+            let v = Vehicle::from_radii(rh, rv).unwrap();
+            assert_eq!((v.horizontal_radius(), v.vertical_radius()), (rh, rv));
+            assert_relative_eq!(v.radius(0.0), rh, max_relative = 1e-13);
+            assert_relative_eq!(v.radius(std::f64::consts::FRAC_PI_2), rv, max_relative = 1e-13);
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use utoipa::OpenApi;
 
-use crate::api::dto::{ProblemDetails, Vec3};
+use crate::api::dto::{FormatParam, ProblemDetails, Vec3};
 
 #[derive(OpenApi)]
 #[openapi(
@@ -22,7 +22,7 @@ problem details (application/problem+json).",
         (name = "missions", description = "Routes through waypoints, and tables of pair costs"),
         (name = "operations", description = "Health and documentation")
     ),
-    components(schemas(ProblemDetails, Vec3))
+    components(schemas(ProblemDetails, Vec3, FormatParam))
 )]
 struct ApiDoc;
 

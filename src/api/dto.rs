@@ -93,6 +93,7 @@ impl ToSchema for VehicleDto {
 #[allow(dead_code)] // documents a form of `VehicleDto`; never constructed
 #[derive(Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(title = "VehiclePerformance")]
 pub struct VehiclePerformance {
     /// Constant airspeed `va`, m/s, > 0.
     #[schema(exclusive_minimum = 0.0, example = 15.0)]
@@ -110,6 +111,7 @@ pub struct VehiclePerformance {
 #[allow(dead_code)] // documents a form of `VehicleDto`; never constructed
 #[derive(Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(title = "VehicleRadii")]
 pub struct VehicleRadii {
     /// Airspeed, m/s, > 0: optional here; with it, samples carry `t` and candidates `duration`.
     #[schema(exclusive_minimum = 0.0, example = 15.0)]
@@ -305,8 +307,11 @@ pub struct VerificationDto {
 
 /// One of the four CSC candidates. A found candidate carries its geometry; one not found carries
 /// a `reason` and no geometry.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-#[schema(as = Candidate)]
+///
+/// One type on the wire (serialised in field order by the response writer); in the schema a
+/// `oneOf` of [`FoundCandidate`] and [`MissingCandidate`] told apart by `found` (`true` or
+/// `false`), so that generated clients get a found candidate whose geometry is not optional.
+#[derive(Debug, Clone, Serialize)]
 pub struct CandidateDto {
     /// `CSC1` .. `CSC4`.
     pub id: CandidateId,
@@ -347,6 +352,94 @@ pub struct CandidateDto {
     /// Only when not found: why, for humans.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
+}
+
+impl PartialSchema for CandidateDto {
+    fn schema() -> RefOr<Schema> {
+        let one_of = OneOfBuilder::new()
+            .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("FoundCandidate")))
+            .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("MissingCandidate")))
+            .description(Some(
+                "One of the four CSC candidates: a FoundCandidate (found: true) with its geometry, or a \
+                 MissingCandidate (found: false) with the reason.",
+            ))
+            .build();
+        RefOr::T(Schema::OneOf(one_of))
+    }
+}
+
+impl ToSchema for CandidateDto {
+    fn name() -> std::borrow::Cow<'static, str> {
+        "Candidate".into()
+    }
+
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        schemas.push(("FoundCandidate".into(), with_found(FoundCandidate::schema(), true)));
+        schemas.push(("MissingCandidate".into(), with_found(MissingCandidate::schema(), false)));
+        FoundCandidate::schemas(schemas);
+        MissingCandidate::schemas(schemas);
+    }
+}
+
+/// `schema` with its `found` property fixed to `value` (`enum: [value]`): what tells the two kinds
+/// of candidate apart.
+fn with_found(schema: RefOr<Schema>, value: bool) -> RefOr<Schema> {
+    let RefOr::T(Schema::Object(mut object)) = schema else { return schema };
+    if let Some(RefOr::T(Schema::Object(found))) = object.properties.get_mut("found") {
+        found.enum_values = Some(vec![value.into()]);
+    }
+    RefOr::T(Schema::Object(object))
+}
+
+/// A candidate type that has a path: its geometry, flight data and verification.
+#[allow(dead_code)] // documents the found form of `CandidateDto`; never constructed
+#[derive(ToSchema)]
+#[schema(title = "FoundCandidate")]
+pub struct FoundCandidate {
+    /// `CSC1` .. `CSC4`.
+    pub id: CandidateId,
+    /// Kind of the initial arc.
+    pub initial_arc: ArcKindDto,
+    /// Kind of the final arc.
+    pub final_arc: ArcKindDto,
+    /// Always `true`.
+    pub found: bool,
+    /// Total length, metres: the three pieces added up.
+    pub length: f64,
+    /// The lowest and highest climb angle along the path, exact.
+    pub climb_angle: ClimbRangeDto,
+    /// Only with a known airspeed: time to fly the path, seconds.
+    pub duration: Option<f64>,
+    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    pub within_limits: Option<bool>,
+    /// The initial arc, from the start pose to `P1`.
+    pub initial_turn: ArcDto,
+    /// The straight segment `P1 -> P2`.
+    pub straight: StraightDto,
+    /// The final arc, from `P2` to the goal pose.
+    pub final_turn: ArcDto,
+    /// Only with `sample_step`: points every `sample_step` metres, first the start pose at `s = 0`,
+    /// last exactly the goal pose.
+    pub samples: Option<Vec<SampleDto>>,
+    /// What the independent geometric check measured.
+    pub verification: VerificationDto,
+}
+
+/// A candidate type without a path, and why.
+#[allow(dead_code)] // documents the not-found form of `CandidateDto`; never constructed
+#[derive(ToSchema)]
+#[schema(title = "MissingCandidate")]
+pub struct MissingCandidate {
+    /// `CSC1` .. `CSC4`.
+    pub id: CandidateId,
+    /// Kind of the initial arc.
+    pub initial_arc: ArcKindDto,
+    /// Kind of the final arc.
+    pub final_arc: ArcKindDto,
+    /// Always `false`.
+    pub found: bool,
+    /// Why, for humans.
+    pub reason: String,
 }
 
 impl CandidateDto {
@@ -599,4 +692,78 @@ pub enum FormatParam {
     /// CSV (`text/csv`), one row per point: `candidate,s,t,x,y,z,dx,dy,dz,climb_angle` and
     /// `latitude,longitude,altitude` with an origin.
     Csv,
+}
+
+/// A QGroundControl `.plan` file, as `?format=qgc` writes it (the fields QGC reads; see
+/// `src/export/qgc.rs`).
+#[allow(dead_code, non_snake_case)] // documents the qgc export; written by crate::export::qgc
+#[derive(ToSchema)]
+#[schema(title = "QgcPlan")]
+pub struct QgcPlan {
+    /// Always `Plan`.
+    #[schema(example = "Plan")]
+    pub fileType: String,
+    /// File format version, 1.
+    pub version: u8,
+    /// `csc3d`.
+    pub groundStation: String,
+    /// The mission: `plannedHomePosition` (the origin) and `items`, one `SimpleItem` of command 16
+    /// (NAV_WAYPOINT) in frame 3 (altitude relative to home) per waypoint.
+    #[schema(value_type = Object)]
+    pub mission: serde_json::Value,
+    /// Empty.
+    #[schema(value_type = Object)]
+    pub geoFence: serde_json::Value,
+    /// Empty.
+    #[schema(value_type = Object)]
+    pub rallyPoints: serde_json::Value,
+}
+
+/// What `/v1/plan` answers as `application/json`: the plan, or with `?format=qgc` a QGroundControl
+/// plan file.
+#[allow(dead_code)] // documents the response body
+pub struct PlanOrQgc;
+
+impl PartialSchema for PlanOrQgc {
+    fn schema() -> RefOr<Schema> {
+        json_or_qgc("PlanResponse", "The plan (the default), or with ?format=qgc a QGroundControl plan file")
+    }
+}
+
+impl ToSchema for PlanOrQgc {
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        schemas.push(("PlanResponse".into(), PlanResponse::schema()));
+        PlanResponse::schemas(schemas);
+        schemas.push(("QgcPlan".into(), QgcPlan::schema()));
+    }
+}
+
+/// What `/v1/route` answers as `application/json`: the route, or a QGroundControl plan file.
+#[allow(dead_code)] // documents the response body
+pub struct RouteOrQgc;
+
+impl PartialSchema for RouteOrQgc {
+    fn schema() -> RefOr<Schema> {
+        json_or_qgc(
+            "RouteResponse",
+            "The route (the default), or with ?format=qgc a QGroundControl plan file",
+        )
+    }
+}
+
+impl ToSchema for RouteOrQgc {
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        schemas.push(("RouteResponse".into(), RouteResponse::schema()));
+        RouteResponse::schemas(schemas);
+        schemas.push(("QgcPlan".into(), QgcPlan::schema()));
+    }
+}
+
+fn json_or_qgc(response: &str, description: &str) -> RefOr<Schema> {
+    let one_of = OneOfBuilder::new()
+        .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name(response)))
+        .item(RefOr::Ref(utoipa::openapi::Ref::from_schema_name("QgcPlan")))
+        .description(Some(description))
+        .build();
+    RefOr::T(Schema::OneOf(one_of))
 }

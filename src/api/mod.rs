@@ -30,10 +30,7 @@ use tracing::Level;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use dto::{
-    FieldError, Health, PlanRequest, PlanResponse, ProblemDetails, RouteRequest, RouteResponse, TableRequest,
-    TableResponse,
-};
+use dto::{FieldError, Health, PlanRequest, ProblemDetails, RouteRequest, TableRequest, TableResponse};
 use error::{ApiError, PROBLEM_JSON};
 use extract::{BodyLimit, JsonBody};
 use validate::PlanInput;
@@ -230,7 +227,7 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
     request_body(content = PlanRequest, content_type = "application/json"),
     responses(
         (status = 200, description = "The four candidates, CSC1..CSC4, and the optimal one; with ?format=, the same as GeoJSON (one LineString per found candidate), KML (one Placemark per path), a QGC plan or WPL file (the optimal path as waypoints), or CSV (one row per point)", content(
-            (PlanResponse = "application/json"),
+            (dto::PlanOrQgc = "application/json"),
             (String = "application/geo+json"),
             (String = "application/vnd.google-earth.kml+xml"),
             (String = "text/plain"),
@@ -276,7 +273,7 @@ async fn plan(
     request_body(content = RouteRequest, content_type = "application/json"),
     responses(
         (status = 200, description = "The route: total length, the direction at every waypoint, and one verified path per leg; with ?format=, the same as GeoJSON (a LineString for the route, a Point per waypoint), KML, a QGC plan or WPL file (the route as waypoints), or CSV", content(
-            (RouteResponse = "application/json"),
+            (dto::RouteOrQgc = "application/json"),
             (String = "application/geo+json"),
             (String = "application/vnd.google-earth.kml+xml"),
             (String = "text/plain"),

@@ -3,6 +3,7 @@
 
 mod cli_settings;
 mod common;
+mod exports;
 mod flight_data;
 mod http_errors;
 mod http_missions;

@@ -244,13 +244,20 @@ fn an_arc_turning_the_wrong_way_round_for_its_kind_is_rejected() {
     let mut report = Report::default();
     for (kind, part) in [(CscType::Csc3, "initial arc"), (CscType::Csc2, "final arc")] {
         let path = CscPath { kind, ..csc1(&p) };
-        let failed = verify(&p, &path).err().map(|e| (e.part, e.what));
-        report.expect(failed == Some((part, "angle fits the arc kind")), || {
-            format!(
-                "{kind}: a short {part} labelled long must fail `angle fits the arc kind`, got {failed:?}"
-            )
+        let angle = if part == "initial arc" { path.initial.angle } else { path.final_arc.angle };
+        let failed = verify(&p, &path).err().map(|e| (e.part, e.what, e.value, e.tolerance));
+        // The error says what was measured and the bound it missed: a long arc turns by at least pi.
+        let expected = (part, "angle fits the arc kind", angle, PI - ARC_KIND_SLACK);
+        report.expect(failed == Some(expected), || {
+            format!("{kind}: a short {part} labelled long must fail {expected:?}, got {failed:?}")
         });
     }
+    // And a long arc labelled short: the bound it missed is pi from above.
+    let csc4 = *plan(&p).candidates[3].path().unwrap();
+    let failed = verify(&p, &CscPath { kind: CscType::Csc2, ..csc4 }).err().map(|e| (e.part, e.what, e.tolerance));
+    report.expect(failed == Some(("initial arc", "angle fits the arc kind", PI + ARC_KIND_SLACK)), || {
+        format!("a long initial arc labelled short: got {failed:?}")
+    });
     report.assert_none();
     // The boundary is a half turn with ARC_KIND_SLACK either way.
     for (kind, inside, past) in [
