@@ -1,32 +1,65 @@
 //! Every `curl` example in README.md, sent to the service in process with the README's own body,
-//! prints what the README shows after it (its `"...": "..."` elisions aside).
+//! prints what the README shows after it. Elisions: a `"...": "..."` member and a trailing `"..."`
+//! array element in JSON; a `...` line, or a line ending in `...` (a prefix), in text.
 
 use serde_json::Value;
 
 use crate::common::{app, send};
 
-/// One example: the path, the request body and the JSON the README shows.
+/// What the README shows after an example.
+enum Shown {
+    Json(Value),
+    Text(String),
+}
+
+/// One example: the path (with its query), the request body and what the README shows.
 struct Example {
     path: String,
     body: String,
-    shown: Value,
+    shown: Shown,
 }
 
 fn examples() -> Vec<Example> {
     let readme = include_str!("../../README.md");
     readme
-        .split("curl -s localhost:8080")
+        .split("curl -s ")
         .skip(1)
+        .filter_map(|after| after.trim_start_matches('\'').strip_prefix("localhost:8080"))
         .map(|after| {
-            let path = after.split_whitespace().next().expect("a path after the host").to_owned();
+            let path: String = after.chars().take_while(|c| !c.is_whitespace() && *c != '\'').collect();
             let body = after.split("-d '").nth(1).and_then(|b| b.split("'\n```").next()).expect("a -d body");
-            let block =
-                after.split("```json").nth(1).and_then(|b| b.split("```").next()).expect("a json block");
-            let shown = serde_json::from_str(block)
-                .unwrap_or_else(|e| panic!("README's output for {path} is not JSON ({e}):\n{block}"));
+            // The first output block after the example.
+            let rest = after.split("'\n```\n").nth(1).expect("the example's closing fence");
+            let (lang, block) =
+                rest.split_once("```").and_then(|(_, b)| b.split_once('\n')).expect("an output block");
+            let block = block.split("\n```").next().expect("a closed block");
+            let shown = if lang == "json" {
+                Shown::Json(
+                    serde_json::from_str(block)
+                        .unwrap_or_else(|e| panic!("README's output for {path} is not JSON ({e}):\n{block}")),
+                )
+            } else {
+                Shown::Text(block.to_owned())
+            };
             Example { path, body: body.to_owned(), shown }
         })
         .collect()
+}
+
+/// Every line the README shows is a line of the output, in order (`...` lines skipped, a line
+/// ending in `...` matched as a prefix).
+fn assert_lines(shown: &str, actual: &str, at: &str) {
+    let mut lines = actual.lines();
+    for want in shown.lines().filter(|l| l.trim() != "...") {
+        let matches = |line: &str| match want.strip_suffix("...") {
+            Some(prefix) => line.starts_with(prefix),
+            None => line == want,
+        };
+        assert!(
+            lines.any(matches),
+            "README.md is out of date at {at}: no line `{want}` (in order) in\n{actual}"
+        );
+    }
 }
 
 /// Every field the README shows (except its `"...": "..."` elisions) equals the live response.
@@ -41,8 +74,19 @@ fn assert_subset(shown: &Value, actual: &Value, at: &str) {
             }
         }
         (Value::Array(s), Value::Array(a)) => {
-            assert_eq!(s.len(), a.len(), "README shows {} items at {at}", s.len());
-            for (i, (v, w)) in s.iter().zip(a).enumerate() {
+            let trimmed = s.last().is_some_and(|v| v == "...");
+            let shown = if trimmed { &s[..s.len() - 1] } else { &s[..] };
+            if trimmed {
+                assert!(
+                    shown.len() <= a.len(),
+                    "README shows {} items at {at}, there are {}",
+                    shown.len(),
+                    a.len()
+                );
+            } else {
+                assert_eq!(s.len(), a.len(), "README shows {} items at {at}", s.len());
+            }
+            for (i, (v, w)) in shown.iter().zip(a).enumerate() {
                 assert_subset(v, w, &format!("{at}/{i}"));
             }
         }
@@ -57,9 +101,16 @@ async fn every_readme_example_prints_what_the_readme_shows() {
     for expected in ["/v1/plan", "/v1/route", "/v1/table"] {
         assert!(paths.contains(&expected), "README has a curl example for {expected}: {paths:?}");
     }
+    for format in ["geojson", "kml", "qgc", "wpl", "csv"] {
+        let expected = format!("/v1/plan?format={format}");
+        assert!(paths.contains(&expected.as_str()), "README has an example of {format}: {paths:?}");
+    }
     for example in &examples {
         let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
         assert_eq!(reply.status, 200, "{}: {}", example.path, reply.text);
-        assert_subset(&example.shown, &reply.json(), &example.path);
+        match &example.shown {
+            Shown::Json(shown) => assert_subset(shown, &reply.json(), &example.path),
+            Shown::Text(shown) => assert_lines(shown, &reply.text, &example.path),
+        }
     }
 }

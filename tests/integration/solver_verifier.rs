@@ -254,7 +254,8 @@ fn an_arc_turning_the_wrong_way_round_for_its_kind_is_rejected() {
     }
     // And a long arc labelled short: the bound it missed is pi from above.
     let csc4 = *plan(&p).candidates[3].path().unwrap();
-    let failed = verify(&p, &CscPath { kind: CscType::Csc2, ..csc4 }).err().map(|e| (e.part, e.what, e.tolerance));
+    let failed =
+        verify(&p, &CscPath { kind: CscType::Csc2, ..csc4 }).err().map(|e| (e.part, e.what, e.tolerance));
     report.expect(failed == Some(("initial arc", "angle fits the arc kind", PI + ARC_KIND_SLACK)), || {
         format!("a long initial arc labelled short: got {failed:?}")
     });
