@@ -229,3 +229,56 @@ async fn a_mission_over_the_item_limit_is_a_422_naming_the_tolerance() {
     assert!((last["params"][6].as_f64().unwrap() - 500.0).abs() < 0.1, "the goal is 500 m up: {last}");
     assert_eq!(qgc["mission"]["plannedHomePosition"], json!([47.397742, 8.545594, 488.0]));
 }
+
+#[tokio::test]
+async fn an_origin_off_the_earth_or_a_bad_tolerance_is_a_422_at_its_field() {
+    let config = AppConfig::default();
+    for (origin, tolerance, pointer) in [
+        (json!({"latitude": 91.0, "longitude": 0.0, "altitude": 0.0}), json!(5.0), "/origin"),
+        (json!({"latitude": 0.0, "longitude": -180.5, "altitude": 0.0}), json!(5.0), "/origin"),
+        (json!({"latitude": 0.0, "longitude": 0.0, "altitude": 2e7}), json!(5.0), "/origin"),
+        (origin(), json!(0.0), "/chord_tolerance"),
+        (origin(), json!(-1.0), "/chord_tolerance"),
+    ] {
+        let mut body = figure4();
+        body["origin"] = origin.clone();
+        body["chord_tolerance"] = tolerance.clone();
+        let problem = post(&config, "/v1/plan", &body).await.problem(422);
+        assert_eq!(problem["errors"][0]["pointer"], pointer, "{origin} {tolerance}: {problem}");
+    }
+    // The corners of the accepted range are accepted.
+    for (lat, lon) in [(90.0, 180.0), (-90.0, -180.0)] {
+        assert!(Origin::new(lat, lon, 1e7).is_ok() && Origin::new(lat, lon, -1e7).is_ok());
+    }
+}
+
+#[tokio::test]
+async fn a_route_within_climb_limits_flies_every_leg_within_them_with_geodetic_samples() {
+    let limits = 0.3;
+    let body = json!({
+        "waypoints": [
+            {"position": [0, 0, 0], "direction": [1, 0, 0]},
+            {"position": [700, 300, 80]},
+            {"position": [1400, -100, 160]},
+            {"position": [2100, 300, 200], "direction": [1, 0, 0]}
+        ],
+        "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+        "climb_angle_limits": {"min": -limits, "max": limits},
+        "origin": origin(),
+        "sample_step": 50.0
+    });
+    let reply = post(&AppConfig::default(), "/v1/route", &body).await;
+    assert_eq!(reply.status, 200, "{}", reply.text);
+    let route = reply.json();
+    for leg in route["legs"].as_array().unwrap() {
+        let c = &leg["candidate"];
+        assert_eq!(c["within_limits"], true, "leg {}: {}", leg["from"], c["climb_angle"]);
+        let (lo, hi) = (c["climb_angle"]["min"].as_f64().unwrap(), c["climb_angle"]["max"].as_f64().unwrap());
+        assert!(lo >= -limits && hi <= limits, "leg {}: climb {lo}..{hi}", leg["from"]);
+    }
+    for s in route["samples"].as_array().unwrap() {
+        let g = s["geodetic"].as_array().expect("a geodetic sample");
+        assert!((47.3..47.5).contains(&g[0].as_f64().unwrap()), "{s}");
+        assert!(s["t"].as_f64().unwrap() >= 0.0 && s["climb_angle"].as_f64().unwrap().abs() <= limits + 1e-9);
+    }
+}
