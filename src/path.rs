@@ -169,19 +169,32 @@ pub fn climb_range(path: &CscPath) -> ClimbRange {
 }
 
 /// The range of the vertical component of the flight direction over `arc`.
+///
+/// Without trigonometry: the direction at the end comes from the arc's own end point, and whether
+/// the top (or bottom) of the sinusoid lies inside the arc is a comparison of two angles, the
+/// arc's turn and the top's, each known by its cosine and sine, through the key `1 - cos` on
+/// `[0, pi]` and `3 + cos` on `(pi, 2 pi)`, which increases with the angle.
 fn arc_vertical_range(arc: &Arc) -> (f64, f64) {
     let n0 = (arc.start - arc.center) / arc.radius;
-    let t0 = arc.axis.cross(&n0);
-    let (tz, nz) = (t0.z, n0.z);
-    let at = |phi: f64| tz * phi.cos() - nz * phi.sin();
-    let end = at(arc.angle);
-    let (mut lo, mut hi) = (tz.min(end), tz.max(end));
-    let amplitude = tz.hypot(nz);
-    let delta = nz.atan2(tz);
-    if (-delta).rem_euclid(TAU) <= arc.angle {
+    let n1 = (arc.end - arc.center) / arc.radius;
+    let (t0, t1) = (arc.axis.cross(&n0), arc.axis.cross(&n1));
+    let (mut lo, mut hi) = (t0.z.min(t1.z), t0.z.max(t1.z));
+    let amplitude = t0.z.hypot(n0.z);
+    if amplitude == 0.0 {
+        // A horizontal plane: level all along.
+        return (lo, hi);
+    }
+    let key = |c: f64, s: f64| if s >= 0.0 { 1.0 - c } else { 3.0 + c };
+    let covers = |c: f64, s: f64| {
+        arc.angle >= TAU
+            || key(c / amplitude, s / amplitude) <= key(n0.dot(&n1), n0.cross(&n1).dot(&arc.axis))
+    };
+    // The top is where t0 cos(phi) - n0 sin(phi) points most upward: (cos, sin) = (t0_z, -n0_z) / A;
+    // the bottom half a turn on.
+    if covers(t0.z, -n0.z) {
         hi = amplitude;
     }
-    if (PI - delta).rem_euclid(TAU) <= arc.angle {
+    if covers(-t0.z, n0.z) {
         lo = -amplitude;
     }
     (lo, hi)
