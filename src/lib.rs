@@ -8,6 +8,8 @@
 //! - [`mission`]: routes through waypoints (free directions chosen) and pair-cost tables, composed
 //!   of plans. Pure, parallel with rayon, stopped by a [`deadline::Deadline`].
 //! - [`deadline`]: when long work must stop. Pure.
+//! - [`export`]: WGS-84 coordinates and the writers of GeoJSON, KML, QGroundControl plans, WPL
+//!   and CSV, from domain tracks. Pure.
 //! - [`compute`]: the pool of compute threads that handlers hand heavy work to, with admission
 //!   control and cancellation.
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
