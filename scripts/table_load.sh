@@ -10,19 +10,10 @@ cd "$(dirname "$0")/.."
 DURATION="${1:-10}"
 PORT="${TABLE_LOAD_PORT:-18182}"
 
-if ! command -v wrk >/dev/null 2>&1; then
-  echo "installing wrk (Debian package)" >&2
-  (apt-get update -qq && apt-get install -y -qq wrk) >/dev/null
-fi
-
-cargo build --release --quiet
-RUST_LOG=warn PORT="$PORT" HOST=127.0.0.1 ./target/release/csc3d &
-SERVER=$!
-trap 'kill "$SERVER" 2>/dev/null || true' EXIT
-for _ in $(seq 1 100); do
-  ./target/release/csc3d healthcheck --port "$PORT" 2>/dev/null && break
-  sleep 0.1
-done
+# shellcheck source=scripts/lib.sh
+. scripts/lib.sh
+ensure_wrk
+start_release_server "$PORT"
 
 WORK=$(mktemp -d)
 # A 10 x 10 grid of poses 500 m apart (every pair farther than 4 r_v = 458 m), fixed directions.
