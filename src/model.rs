@@ -386,16 +386,6 @@ impl ClimbLimits {
         }
     }
 
-    /// Steepest descent allowed, radians (<= 0).
-    pub fn min(&self) -> f64 {
-        self.min
-    }
-
-    /// Steepest climb allowed, radians (>= 0).
-    pub fn max(&self) -> f64 {
-        self.max
-    }
-
     /// Whether climb angles from `lowest` to `highest` stay within the limits (inclusive).
     pub fn allow(&self, lowest: f64, highest: f64) -> bool {
         lowest >= self.min && highest <= self.max
