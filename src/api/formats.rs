@@ -110,7 +110,7 @@ pub fn plan_export(
     let tolerance = input.export.chord_tolerance;
     let optimal = optimal_within(plan, input.climb_limits.as_ref());
     if format.mission() {
-        let Some(path) = optimal.and_then(|k| plan.candidates[k as usize].path()) else {
+        let Some(path) = optimal.and_then(|k| plan.path(k)) else {
             return Err(ApiError::field("", format!("no path to fly: {}", no_optimal_reason(plan))));
         };
         let origin = origin.expect("checked: mission formats are geodetic");

@@ -150,7 +150,7 @@ impl<'a> Work<'a> {
     /// The optimal length of `problem` within the limits (`None` when no candidate is).
     pub fn optimal_length(&self, problem: &Problem) -> Result<Option<f64>, Stopped> {
         let plan = self.plan(problem)?;
-        Ok(self.optimal(&plan).and_then(|k| plan.candidates[k as usize].path()).map(|p| p.length))
+        Ok(self.optimal(&plan).and_then(|k| plan.path(k)).map(|p| p.length))
     }
 
     /// Plans made so far.

@@ -64,7 +64,7 @@ pub struct Leg {
 impl Leg {
     /// The leg's path: the candidate flown.
     pub fn path(&self) -> &CscPath {
-        self.plan.candidates[self.flown as usize].path().expect("a leg flies a found candidate")
+        self.plan.path(self.flown).expect("a leg flies a found candidate")
     }
 }
 

@@ -283,7 +283,12 @@ pub struct Plan {
 impl Plan {
     /// The optimal path, if any.
     pub fn optimal_path(&self) -> Option<&CscPath> {
-        self.optimal.and_then(|k| self.candidates[k.index()].path())
+        self.optimal.and_then(|k| self.path(k))
+    }
+
+    /// The path of type `kind`, if found.
+    pub fn path(&self, kind: CscType) -> Option<&CscPath> {
+        self.candidates[kind.index()].path()
     }
 }
 
