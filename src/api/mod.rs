@@ -307,15 +307,7 @@ async fn route(
             )?;
             if let Some(step) = input.sample_step {
                 let count = response::route_sample_count(&route, step);
-                if count > max_samples || count == usize::MAX {
-                    return Err(too_many_samples(
-                        step,
-                        count,
-                        max_samples,
-                        route.length,
-                        route.legs.len() + 1,
-                    ));
-                }
+                check_samples(step, count, max_samples, route.length, route.legs.len())?;
             }
             match format {
                 Format::Json => Ok(serde_json::to_vec(&response::route_response(&input, &route))
@@ -364,19 +356,23 @@ async fn table(
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 
-/// The 422 for a `sample_step` that gives `total` samples over paths of `length` metres in all,
-/// made of `pieces` sampled pieces, more than `limit`.
-fn too_many_samples(step: f64, total: usize, limit: usize, length: f64, pieces: usize) -> ApiError {
+/// `Ok` when `total` samples (over paths of `length` metres in all, in `pieces` sampled pieces)
+/// are within `limit`; otherwise the 422 naming the smallest step that fits. A saturated count is
+/// over any limit, even one set to `usize::MAX` by a library user.
+fn check_samples(step: f64, total: usize, limit: usize, length: f64, pieces: usize) -> Result<(), ApiError> {
+    if total <= limit && total < usize::MAX {
+        return Ok(());
+    }
     // sample_count(l, step) <= l / step + 2 for each piece, so this step always fits.
     let budget = limit.saturating_sub(2 * pieces).max(1) as f64;
     let smallest = length / budget;
-    ApiError::TooManySamples(FieldError {
+    Err(ApiError::TooManySamples(FieldError {
         pointer: "/sample_step".into(),
         detail: format!(
             "sample_step {step} m would give {total} samples, more than the limit of {limit}; use sample_step >= \
              {smallest:.6} m"
         ),
-    })
+    }))
 }
 
 /// Refuses a `sample_step` that would put more than `limit` samples in the response.
@@ -384,11 +380,7 @@ fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Re
     let lengths: Vec<f64> = plan.candidates.iter().filter_map(|c| c.path().map(|p| p.length)).collect();
     let total: usize =
         lengths.iter().map(|&l| crate::path::sample_count(l, step)).fold(0, usize::saturating_add);
-    // A saturated count is over any limit, even one set to usize::MAX by a library user.
-    if total <= limit && total < usize::MAX {
-        return Ok(());
-    }
-    Err(too_many_samples(step, total, limit, lengths.iter().sum(), lengths.len()))
+    check_samples(step, total, limit, lengths.iter().sum(), lengths.len())
 }
 
 /// Liveness: the process is up and serving.
