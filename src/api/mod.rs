@@ -11,6 +11,7 @@ pub mod formats;
 pub mod json;
 pub mod response;
 pub mod validate;
+pub mod viewer;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -109,13 +110,40 @@ impl Default for AppConfig {
     }
 }
 
+/// The size limits a request is held to (from [`AppConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest number of samples one response may carry, over all candidates.
+    pub max_samples: usize,
+    /// Largest number of waypoints in one route.
+    pub max_waypoints: usize,
+    /// Largest number of cells (`n x n`) in one table.
+    pub max_table_cells: usize,
+    /// Largest number of waypoints in one mission file.
+    pub max_mission_items: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self::from(&AppConfig::default())
+    }
+}
+
+impl From<&AppConfig> for Limits {
+    fn from(config: &AppConfig) -> Self {
+        Self {
+            max_samples: config.max_samples,
+            max_waypoints: config.max_waypoints,
+            max_table_cells: config.max_table_cells,
+            max_mission_items: config.max_mission_items,
+        }
+    }
+}
+
 /// Shared, read-only state of the handlers.
 #[derive(Debug)]
 struct AppState {
-    max_samples: usize,
-    max_waypoints: usize,
-    max_table_cells: usize,
-    max_mission_items: usize,
+    limits: Limits,
     request_timeout: Duration,
     pool: ComputePool,
     openapi_json: String,
@@ -162,16 +190,14 @@ pub fn app(config: &AppConfig) -> Router {
     let pool =
         ComputePool::new(config.compute_threads, config.compute_queue).expect("the compute threads start");
     let state = Arc::new(AppState {
-        max_samples: config.max_samples,
-        max_waypoints: config.max_waypoints,
-        max_table_cells: config.max_table_cells,
-        max_mission_items: config.max_mission_items,
+        limits: Limits::from(config),
         request_timeout: config.request_timeout,
         pool,
         openapi_json: openapi_json(),
     });
     let routes = routes
         .route("/openapi.json", axum::routing::get(openapi_document))
+        .merge(viewer::routes())
         .with_state(state)
         .merge(
             utoipa_swagger_ui::SwaggerUi::new("/docs")
@@ -246,17 +272,23 @@ async fn plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
+    let body = plan_body(&state.limits, format, req)?;
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
+}
+
+/// The body of a `/v1/plan` response in `format`: validation, the solve and the writer, with no
+/// HTTP in between (the handler's whole work, and what `fuzz/` drives).
+pub fn plan_body(limits: &Limits, format: Format, req: PlanRequest) -> Result<Vec<u8>, ApiError> {
     let input = PlanInput::try_from(req)?;
     let plan = crate::solver::plan(&input.problem);
     if let Some(step) = input.sample_step {
-        check_sample_count(&plan, step, state.max_samples)?;
+        check_sample_count(&plan, step, limits.max_samples)?;
     }
-    let body = match format {
+    match format {
         // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
-        Format::Json => response::plan_response(&input, &plan).to_json(),
-        other => formats::plan_export(other, &input, &plan, state.max_mission_items)?,
-    };
-    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
+        Format::Json => Ok(response::plan_response(&input, &plan).to_json()),
+        other => formats::plan_export(other, &input, &plan, limits.max_mission_items),
+    }
 }
 
 /// The shortest route through waypoints, with the free directions chosen.
@@ -292,31 +324,38 @@ async fn route(
     JsonBody(req): JsonBody<RouteRequest>,
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
-    let input = validate::route_input(req, state.max_waypoints)?;
-    let (max_samples, max_items) = (state.max_samples, state.max_mission_items);
-    let body = state
-        .compute(move |deadline| {
-            let route = crate::mission::route(&input.mission, &RouteOptions::default(), deadline).map_err(
-                |e| match e {
-                    RouteError::NoPath { leg } => {
-                        let given = |i: usize| input.mission.waypoints()[i].direction.is_some();
-                        ApiError::NoRoute { leg, given: given(leg) && given(leg + 1) }
-                    }
-                    RouteError::Stopped(_) => ApiError::Timeout,
-                },
-            )?;
-            if let Some(step) = input.sample_step {
-                let count = response::route_sample_count(&route, step);
-                check_samples(step, count, max_samples, route.length, route.legs.len())?;
-            }
-            match format {
-                Format::Json => Ok(serde_json::to_vec(&response::route_response(&input, &route))
-                    .expect("a route serialises")),
-                other => formats::route_export(other, &input, &route, max_items),
-            }
-        })
-        .await??;
+    let input = validate::route_input(req, state.limits.max_waypoints)?;
+    let limits = state.limits;
+    let body = state.compute(move |deadline| route_body(&limits, format, &input, deadline)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
+}
+
+/// The body of a `/v1/route` response in `format` for a validated route, planned under
+/// `deadline` (run on the compute pool by the handler).
+pub fn route_body(
+    limits: &Limits,
+    format: Format,
+    input: &validate::RouteInput,
+    deadline: &Deadline,
+) -> Result<Vec<u8>, ApiError> {
+    let route =
+        crate::mission::route(&input.mission, &RouteOptions::default(), deadline).map_err(|e| match e {
+            RouteError::NoPath { leg } => {
+                let given = |i: usize| input.mission.waypoints()[i].direction.is_some();
+                ApiError::NoRoute { leg, given: given(leg) && given(leg + 1) }
+            }
+            RouteError::Stopped(_) => ApiError::Timeout,
+        })?;
+    if let Some(step) = input.sample_step {
+        let count = response::route_sample_count(&route, step);
+        check_samples(step, count, limits.max_samples, route.length, route.legs.len())?;
+    }
+    match format {
+        Format::Json => {
+            Ok(serde_json::to_vec(&response::route_response(input, &route)).expect("a route serialises"))
+        }
+        other => formats::route_export(other, input, &route, limits.max_mission_items),
+    }
 }
 
 /// Optimal lengths between every ordered pair of poses.
@@ -342,18 +381,16 @@ async fn table(
     State(state): State<Arc<AppState>>,
     JsonBody(req): JsonBody<TableRequest>,
 ) -> Result<Response, ApiError> {
-    let input = validate::table_input(req, state.max_table_cells)?;
-    let body = state
-        .compute(move |deadline| {
-            let table = crate::mission::table(&input.poses, &input.vehicle, deadline)
-                .map_err(|_| ApiError::Timeout)?;
-            Ok::<_, ApiError>(
-                serde_json::to_vec(&response::table_response(&table, &input.vehicle))
-                    .expect("a table serialises"),
-            )
-        })
-        .await??;
+    let input = validate::table_input(req, state.limits.max_table_cells)?;
+    let body = state.compute(move |deadline| table_body(&input, deadline)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
+}
+
+/// The body of a `/v1/table` response for validated poses, computed under `deadline`.
+pub fn table_body(input: &validate::TableInput, deadline: &Deadline) -> Result<Vec<u8>, ApiError> {
+    let table =
+        crate::mission::table(&input.poses, &input.vehicle, deadline).map_err(|_| ApiError::Timeout)?;
+    Ok(serde_json::to_vec(&response::table_response(&table, &input.vehicle)).expect("a table serialises"))
 }
 
 /// `Ok` when `total` samples (over paths of `length` metres in all, in `pieces` sampled pieces)
