@@ -14,7 +14,8 @@ turn radius depends on the inclination of the turn's plane: r(psi) = va^2 / (g (
 A plan returns the four CSC candidates (short/long initial arc x short/long final arc) with verified \
 geometry, and the optimal one; a route chains optimal plans through waypoints, choosing the directions left free; \
 a table gives the optimal length between every ordered pair of poses. SI units throughout (metres, seconds, radians); z is up. Errors are RFC 9457 \
-problem details (application/problem+json).",
+problem details (application/problem+json). To see a plan or a route in 3D, open the [path viewer](/viewer) served by \
+the same binary.",
         license(name = "MIT OR Apache-2.0")
     ),
     tags(

@@ -16,3 +16,4 @@ mod solver_properties;
 mod solver_reference;
 mod solver_translation;
 mod solver_verifier;
+mod viewer;
