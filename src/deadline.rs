@@ -1,9 +1,9 @@
 //! When long work must stop: a point in time and a cancellation flag, checked between units of
-//! work (plans), never inside one.
+//! work (plans, and inside a plan between its seeds), never inside Newton's iteration.
 //!
 //! Pure: reading the clock is the only thing it does. The compute pool sets the flag when the
 //! request that asked for the work is gone (its timeout fired or its client left), so work that
-//! nobody waits for stops within one plan.
+//! nobody waits for stops within a few seeds' polishing.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

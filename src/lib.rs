@@ -12,6 +12,8 @@
 //!   and CSV, from domain tracks. Pure.
 //! - [`compute`]: the pool of compute threads that handlers hand heavy work to, with admission
 //!   control and cancellation.
+//! - [`server`]: the accept loop: connection cap, header size and time limits, readiness and a
+//!   shutdown bounded by its grace period.
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
 //! - [`openapi`]: the fixed parts of the OpenAPI document; the rest comes from the routes.
 //!
@@ -27,4 +29,5 @@ pub mod mission;
 pub mod model;
 pub mod openapi;
 pub mod path;
+pub mod server;
 pub mod solver;

@@ -9,7 +9,12 @@ use std::time::Duration;
 use axum::http::HeaderValue;
 use clap::{Parser, Subcommand, ValueEnum};
 use csc3d::api::{self, AppConfig};
+use csc3d::server::{self, ServerConfig};
+use tracing_appender::non_blocking::{ErrorCounter, NonBlockingBuilder, WorkerGuard};
 use tracing_subscriber::EnvFilter;
+
+/// Log lines queued for the writer thread; past it, lines are dropped (and counted), never waited for.
+const LOG_QUEUE_LINES: usize = 8192;
 
 /// Shortest flyable 3D CSC paths for fixed-wing UAVs, over HTTP.
 #[derive(Debug, Parser)]
@@ -52,6 +57,26 @@ struct Cli {
     /// Log line format on stderr.
     #[arg(long, env = "LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     log_format: LogFormat,
+    /// Log every /healthz, /readyz and /metrics request too (by default probes are not logged).
+    #[arg(long, env = "LOG_PROBES")]
+    log_probes: bool,
+    /// Seconds a request head may take to arrive whole; also how long an idle keep-alive
+    /// connection stays open.
+    #[arg(long, env = "HEADER_TIMEOUT", default_value_t = server::DEFAULT_HEADER_TIMEOUT.as_secs_f64())]
+    header_timeout: f64,
+    /// Connections served at once; more wait in the accept queue until one closes.
+    #[arg(long, env = "MAX_CONNECTIONS", default_value_t = server::DEFAULT_MAX_CONNECTIONS)]
+    max_connections: usize,
+    /// Largest request head (request line and headers), in bytes; a larger one is a 431.
+    #[arg(long, env = "MAX_HEADER_BYTES", default_value_t = server::DEFAULT_MAX_HEADER_BYTES)]
+    max_header_bytes: usize,
+    /// Seconds after SIGTERM during which /readyz is 503 but new connections are still served, so
+    /// that load balancers see the replica leave before it stops accepting.
+    #[arg(long, env = "SHUTDOWN_DELAY", default_value_t = 0.0)]
+    shutdown_delay: f64,
+    /// Seconds in-flight requests get to finish once accepting stops; then the process exits anyway.
+    #[arg(long, env = "SHUTDOWN_GRACE", default_value_t = server::DEFAULT_SHUTDOWN_GRACE.as_secs_f64())]
+    shutdown_grace: f64,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -85,22 +110,32 @@ fn main() -> ExitCode {
     }
 }
 
-fn init_logging(format: LogFormat) {
+/// Logging to stderr through a writer thread: a request only queues its line, and when the queue
+/// is full (stderr is a pipe nobody reads, say) the line is dropped and counted. The guard
+/// flushes the queue when dropped, waiting a second at most.
+fn init_logging(format: LogFormat) -> (WorkerGuard, ErrorCounter) {
+    let (writer, guard) = NonBlockingBuilder::default()
+        .lossy(true)
+        .buffered_lines_limit(LOG_QUEUE_LINES)
+        .thread_name("csc3d-log")
+        .finish(std::io::stderr());
+    let dropped = writer.error_counter();
     let filter = EnvFilter::try_from_env("RUST_LOG").unwrap_or_else(|_| EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
-        .with_writer(std::io::stderr)
+        .with_writer(writer)
         .with_ansi(std::io::stderr().is_terminal());
     match format {
         LogFormat::Text => builder.init(),
         LogFormat::Json => builder.json().with_current_span(true).with_span_list(false).init(),
     }
+    (guard, dropped)
 }
 
 fn serve(cli: &Cli) -> ExitCode {
-    init_logging(cli.log_format);
-    let config = match config_from(cli) {
-        Ok(c) => c,
+    let (_log, dropped) = init_logging(cli.log_format);
+    let (config, server_config) = match config_from(cli) {
+        Ok((config, server)) => (AppConfig { log_lines_dropped: Some(dropped), ..config }, server),
         Err(e) => {
             tracing::error!("invalid configuration: {e}");
             return ExitCode::from(2);
@@ -124,28 +159,34 @@ fn serve(cli: &Cli) -> ExitCode {
         };
         let local = listener.local_addr().map_or(addr, |a| a.to_string());
         tracing::info!(address = %local, "csc3d listening");
-        match axum::serve(listener, api::app(&config)).with_graceful_shutdown(shutdown_signal()).await {
-            Ok(()) => {
-                tracing::info!("shut down cleanly");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                tracing::error!("server error: {e}");
-                ExitCode::FAILURE
-            }
+        let lifecycle = std::sync::Arc::clone(&config.lifecycle);
+        let outcome =
+            server::serve(listener, api::app(&config), &server_config, lifecycle, shutdown_signal()).await;
+        if outcome.abandoned == 0 {
+            tracing::info!("shut down cleanly");
+        } else {
+            tracing::warn!(abandoned = outcome.abandoned, "shut down with requests still in flight");
         }
+        ExitCode::SUCCESS
     })
 }
 
 /// Every numeric setting checked against its documented range, so that an operator's typo is a
 /// clear message and exit code 2 at start-up rather than a panic or an unbounded allocation later.
-fn config_from(cli: &Cli) -> Result<AppConfig, String> {
+fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
     let max_timeout = api::MAX_REQUEST_TIMEOUT.as_secs_f64();
-    if !(cli.request_timeout.is_finite() && cli.request_timeout > 0.0 && cli.request_timeout <= max_timeout) {
-        return Err(format!(
-            "--request-timeout must be a number of seconds in (0, {max_timeout}], got {}",
-            cli.request_timeout
-        ));
+    let seconds = [
+        ("--request-timeout", cli.request_timeout, false),
+        ("--header-timeout", cli.header_timeout, false),
+        ("--shutdown-delay", cli.shutdown_delay, true),
+        ("--shutdown-grace", cli.shutdown_grace, true),
+    ];
+    for (flag, value, zero_allowed) in seconds {
+        let low_ok = value > 0.0 || (zero_allowed && value == 0.0);
+        if !(value.is_finite() && low_ok && value <= max_timeout) {
+            let low = if zero_allowed { "[0" } else { "(0" };
+            return Err(format!("{flag} must be a number of seconds in {low}, {max_timeout}], got {value}"));
+        }
     }
     if !(1..=api::MAX_BODY_LIMIT).contains(&cli.body_limit) {
         return Err(format!(
@@ -161,6 +202,8 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         ("--compute-threads", cli.compute_threads, 0, api::MAX_COMPUTE_LIMIT),
         ("--compute-queue", cli.compute_queue, 1, api::MAX_COMPUTE_LIMIT),
         ("--max-mission-items", cli.max_mission_items, 2, api::MAX_MISSION_ITEMS_LIMIT),
+        ("--max-connections", cli.max_connections, 1, MAX_CONNECTIONS_LIMIT),
+        ("--max-header-bytes", cli.max_header_bytes, server::MIN_HEADER_BYTES, MAX_HEADER_BYTES_LIMIT),
     ];
     for (flag, value, lo, hi) in ranges {
         if !(lo..=hi).contains(&value) {
@@ -173,7 +216,14 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         .filter(|o| !o.trim().is_empty())
         .map(|o| HeaderValue::from_str(o.trim()).map_err(|_| format!("invalid CORS origin `{o}`")))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(AppConfig {
+    let server = ServerConfig {
+        header_timeout: Duration::from_secs_f64(cli.header_timeout),
+        max_connections: cli.max_connections,
+        max_header_bytes: cli.max_header_bytes,
+        shutdown_delay: Duration::from_secs_f64(cli.shutdown_delay),
+        shutdown_grace: Duration::from_secs_f64(cli.shutdown_grace),
+    };
+    let app = AppConfig {
         body_limit: cli.body_limit,
         request_timeout: Duration::from_secs_f64(cli.request_timeout),
         cors_origins,
@@ -183,8 +233,17 @@ fn config_from(cli: &Cli) -> Result<AppConfig, String> {
         compute_threads: cli.compute_threads,
         compute_queue: cli.compute_queue,
         max_mission_items: cli.max_mission_items,
-    })
+        lifecycle: std::sync::Arc::default(),
+        log_probes: cli.log_probes,
+        log_lines_dropped: None,
+    };
+    Ok((app, server))
 }
+
+/// Largest `--max-connections` accepted at start-up (each needs a file descriptor).
+const MAX_CONNECTIONS_LIMIT: usize = 1_000_000;
+/// Largest `--max-header-bytes` accepted at start-up: 16 MiB.
+const MAX_HEADER_BYTES_LIMIT: usize = 16 << 20;
 
 /// Resolves on Ctrl-C or SIGTERM; the server then stops accepting and drains in-flight requests.
 async fn shutdown_signal() {
@@ -206,7 +265,7 @@ async fn shutdown_signal() {
         () = ctrl_c => {},
         () = terminate => {},
     }
-    tracing::info!("shutdown signal received; draining in-flight requests");
+    tracing::info!("shutdown signal received");
 }
 
 /// A minimal HTTP/1.1 GET of `/healthz`: the runtime image has no curl.

@@ -31,3 +31,34 @@ struct ApiDoc;
 pub fn base() -> utoipa::openapi::OpenApi {
     ApiDoc::openapi()
 }
+
+/// The statuses any operation can answer whatever it does, added to each operation that does not
+/// document them itself: another method on the path (405), a request past the timeout (503,
+/// type `/problems/timeout`) and a bug (500). All are problem+json.
+const COMMON_RESPONSES: [(&str, &str); 3] = [
+    (
+        "405",
+        "The path does not take this method (type /problems/method-not-allowed); the Allow header lists those it takes",
+    ),
+    ("500", "A bug: the cause is logged, the body reveals nothing (type /problems/internal)"),
+    ("503", "The request did not complete within the configured timeout (type /problems/timeout)"),
+];
+
+/// Adds [`COMMON_RESPONSES`] to every operation of `doc`.
+pub fn add_common_responses(doc: &mut utoipa::openapi::OpenApi) {
+    use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+    for item in doc.paths.paths.values_mut() {
+        for operation in [&mut item.get, &mut item.post].into_iter().flatten() {
+            for (status, description) in COMMON_RESPONSES {
+                operation.responses.responses.entry(status.to_owned()).or_insert_with(|| {
+                    let content =
+                        ContentBuilder::new().schema(Some(Ref::from_schema_name("ProblemDetails"))).build();
+                    ResponseBuilder::new()
+                        .description(description)
+                        .content("application/problem+json", content)
+                        .into()
+                });
+            }
+        }
+    }
+}

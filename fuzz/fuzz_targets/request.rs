@@ -7,6 +7,7 @@
 use csc3d::api::dto::{PlanRequest, RouteRequest, TableRequest};
 use csc3d::api::error::ApiError;
 use csc3d::api::extract::parse;
+use csc3d::api::metrics::Metrics;
 use csc3d::api::{Limits, plan_body, route_body, table_body, validate};
 use csc3d::deadline::Deadline;
 use csc3d::export::Format;
@@ -25,18 +26,20 @@ fuzz_target!(|data: &[u8]| {
     let Some((&selector, body)) = data.split_first() else { return };
     let format = FORMATS[usize::from(selector) % FORMATS.len()];
     let deadline = Deadline::after(Duration::from_secs(2));
+    let metrics = Metrics::new(None);
     let result = match (selector / 6) % 3 {
         0 => parse::<PlanRequest>(body).and_then(|req| {
             let given = req.clone();
-            plan_body(&LIMITS, format, req).inspect(|out| check_plan(&given, format, out))
+            plan_body(&LIMITS, format, req, &deadline, &metrics)
+                .inspect(|out| check_plan(&given, format, out))
         }),
         1 => parse::<RouteRequest>(body).and_then(|req| {
             let input = validate::route_input(req, LIMITS.max_waypoints)?;
-            route_body(&LIMITS, format, &input, &deadline)
+            route_body(&LIMITS, format, &input, &deadline, &metrics)
         }),
         _ => parse::<TableRequest>(body).and_then(|req| {
             let input = validate::table_input(req, LIMITS.max_table_cells)?;
-            table_body(&input, &deadline)
+            table_body(&input, &deadline, &metrics)
         }),
     };
     match result {

@@ -13,6 +13,13 @@ pub const PROBLEM_JSON: &str = "application/problem+json";
 /// `Retry-After` of a 503 for an overloaded compute pool, seconds.
 pub const RETRY_AFTER_SECONDS: u32 = 1;
 
+/// Largest problem body, bytes: whatever a request echoes, an error never amplifies it.
+pub const MAX_PROBLEM_BYTES: usize = 16 * 1024;
+
+/// Longest text a problem carries in one field (a detail, a pointer), characters; client text
+/// echoed in it (an unknown key, a content type, a path) is cut to this.
+pub const MAX_PROBLEM_TEXT: usize = 256;
+
 /// A failed request.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ApiError {
@@ -43,6 +50,18 @@ pub enum ApiError {
     Timeout,
     /// The compute pool is at capacity; try again shortly (503 with `Retry-After`).
     Overloaded,
+    /// The service is shutting down: readiness is off (503 with `Retry-After`).
+    ShuttingDown,
+    /// The declared body length is over the limit in bytes: refused before the body is sent,
+    /// so an `Expect: 100-continue` client uploads nothing (413).
+    DeclaredTooLarge {
+        /// The `Content-Length` the client declared.
+        declared: u64,
+        /// The configured limit.
+        limit: usize,
+    },
+    /// The body's charset is not UTF-8 (415): JSON is UTF-8 (RFC 8259).
+    Charset(String),
     /// No assignment of directions gives route leg `leg` a CSC path (422).
     NoRoute {
         /// The leg: waypoint `leg` to waypoint `leg + 1`.
@@ -66,28 +85,57 @@ impl ApiError {
     pub fn status(&self) -> StatusCode {
         match self {
             Self::MalformedJson(_) | Self::UnknownFormat(_) => StatusCode::BAD_REQUEST,
-            Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
-            Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            Self::PayloadTooLarge(_) | Self::DeclaredTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            Self::UnsupportedMediaType(_) | Self::Charset(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             Self::Invalid(_)
             | Self::InfeasibleDistance { .. }
             | Self::TooManySamples(_)
             | Self::NoRoute { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             Self::NotFound(_) => StatusCode::NOT_FOUND,
             Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
-            Self::Timeout | Self::Overloaded => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Timeout | Self::Overloaded | Self::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
             Self::Status(s) => *s,
             Self::Internal => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
 
-    /// The problem details body.
+    /// The problem details body, every text field cut to [`MAX_PROBLEM_TEXT`] characters.
     pub fn problem(&self) -> ProblemDetails {
-        let (kind, title, detail, errors): (&str, &str, String, Vec<FieldError>) = match self {
+        self.kind_and_problem().1
+    }
+
+    /// The problem type's last segment (`overloaded`, `timeout`, ...) and the clipped problem.
+    fn kind_and_problem(&self) -> (&'static str, ProblemDetails) {
+        let (kind, mut problem) = self.unclipped_problem();
+        clip(&mut problem.detail);
+        for e in &mut problem.errors {
+            clip(&mut e.pointer);
+            clip(&mut e.detail);
+        }
+        (kind, problem)
+    }
+
+    fn unclipped_problem(&self) -> (&'static str, ProblemDetails) {
+        let (kind, title, detail, errors): (&'static str, &str, String, Vec<FieldError>) = match self {
             Self::MalformedJson(d) => ("malformed-json", "The body is not valid JSON", d.clone(), vec![]),
             Self::PayloadTooLarge(limit) => (
                 "payload-too-large",
                 "The body is too large",
                 format!("the request body exceeds the limit of {limit} bytes"),
+                vec![],
+            ),
+            Self::DeclaredTooLarge { declared, limit } => (
+                "payload-too-large",
+                "The body is too large",
+                format!("the declared content-length of {declared} bytes exceeds the limit of {limit} bytes"),
+                vec![],
+            ),
+            Self::Charset(charset) => (
+                "unsupported-media-type",
+                "The body must be UTF-8 JSON",
+                format!(
+                    "charset `{charset}` is not supported: JSON is UTF-8; send `application/json` or `charset=utf-8`"
+                ),
                 vec![],
             ),
             Self::UnsupportedMediaType(got) => (
@@ -149,6 +197,12 @@ impl ApiError {
                 format!("every compute slot is taken; retry in {RETRY_AFTER_SECONDS} s"),
                 vec![],
             ),
+            Self::ShuttingDown => (
+                "shutting-down",
+                "The service is shutting down",
+                "this replica is draining; send new requests to another one".to_owned(),
+                vec![],
+            ),
             Self::NoRoute { leg, given } => {
                 let detail = if *given {
                     format!(
@@ -178,14 +232,39 @@ impl ApiError {
                 vec![],
             ),
         };
-        ProblemDetails {
+        let problem = ProblemDetails {
             problem_type: format!("/problems/{kind}"),
             title: title.to_owned(),
             status: self.status().as_u16(),
             detail,
             errors,
-        }
+        };
+        (kind, problem)
     }
+}
+
+/// Cuts `text` to [`MAX_PROBLEM_TEXT`] characters, marking the cut.
+fn clip(text: &mut String) {
+    if let Some((at, _)) = text.char_indices().nth(MAX_PROBLEM_TEXT) {
+        text.truncate(at);
+        text.push_str("...");
+    }
+}
+
+/// The problem's JSON within [`MAX_PROBLEM_BYTES`]: per-field errors past what fits are dropped,
+/// and the detail says how many.
+fn bounded_json(mut problem: ProblemDetails) -> Vec<u8> {
+    let mut body = serde_json::to_vec(&problem).expect("a problem serialises");
+    let listed = problem.errors.len();
+    while body.len() > MAX_PROBLEM_BYTES && !problem.errors.is_empty() {
+        let keep = problem.errors.len() / 2;
+        problem.errors.truncate(keep);
+        let mut detail = problem.detail.clone();
+        detail.push_str(&format!(" ({} more errors not listed)", listed - keep));
+        body =
+            serde_json::to_vec(&ProblemDetails { detail, ..problem.clone() }).expect("a problem serialises");
+    }
+    body
 }
 
 fn pointer_label(pointer: &str) -> &str {
@@ -194,11 +273,13 @@ fn pointer_label(pointer: &str) -> &str {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let body = serde_json::to_vec(&self.problem()).unwrap_or_else(|_| b"{}".to_vec());
+        let (kind, problem) = self.kind_and_problem();
+        let body = bounded_json(problem);
         let mut response =
             (self.status(), [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body)
                 .into_response();
-        if self == ApiError::Overloaded {
+        response.extensions_mut().insert(super::metrics::ProblemKind(kind));
+        if matches!(self, ApiError::Overloaded | ApiError::ShuttingDown) {
             response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECONDS));
         }
         response

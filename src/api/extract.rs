@@ -28,7 +28,20 @@ where
         if !content_type.is_some_and(is_json) {
             return Err(ApiError::UnsupportedMediaType(content_type.map(str::to_owned)));
         }
-        let limit = req.extensions().get::<BodyLimit>().map_or(0, |l| l.0);
+        if let Some(charset) = content_type.and_then(charset).filter(|c| !c.eq_ignore_ascii_case("utf-8")) {
+            return Err(ApiError::Charset(charset.to_owned()));
+        }
+        let configured = req.extensions().get::<BodyLimit>().map(|l| l.0);
+        let limit = configured.unwrap_or(0);
+        // Refused on the declared length, before the body is read: hyper sends `100 Continue` only
+        // when the body is first read, so a client that asked for it uploads nothing.
+        let declared =
+            req.headers().get(header::CONTENT_LENGTH).and_then(|v| v.to_str().ok()?.parse::<u64>().ok());
+        if let (Some(declared), Some(limit)) = (declared, configured)
+            && declared > limit as u64
+        {
+            return Err(ApiError::DeclaredTooLarge { declared, limit });
+        }
         let bytes = Bytes::from_request(req, state).await.map_err(|rejection| {
             if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
                 ApiError::PayloadTooLarge(limit)
@@ -43,6 +56,14 @@ where
 /// The configured body limit in bytes, made known to the extractor for its 413 message.
 #[derive(Debug, Clone, Copy)]
 pub struct BodyLimit(pub usize);
+
+/// The `charset` parameter of a content type, without quotes, if it has one.
+fn charset(content_type: &str) -> Option<&str> {
+    content_type.split(';').skip(1).find_map(|param| {
+        let (name, value) = param.split_once('=')?;
+        name.trim().eq_ignore_ascii_case("charset").then(|| value.trim().trim_matches('"'))
+    })
+}
 
 /// `application/json` or any `application/<x>+json`, with any parameters.
 fn is_json(content_type: &str) -> bool {

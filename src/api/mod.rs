@@ -9,6 +9,7 @@ pub mod error;
 pub mod extract;
 pub mod formats;
 pub mod json;
+pub mod metrics;
 pub mod response;
 pub mod validate;
 pub mod viewer;
@@ -26,8 +27,7 @@ use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
 use tower_http::timeout::TimeoutLayer;
-use tower_http::trace::{DefaultOnResponse, TraceLayer};
-use tracing::Level;
+use tower_http::trace::TraceLayer;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
@@ -40,6 +40,17 @@ use crate::compute::{ComputeError, ComputePool};
 use crate::deadline::Deadline;
 use crate::export::Format;
 use crate::mission::{RouteError, RouteOptions};
+use crate::server::Lifecycle;
+use metrics::Metrics;
+
+/// Paths that load balancers and scrapers poll: not logged per request unless asked.
+const PROBES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
+
+/// Longest client-sent `x-request-id` that is kept (visible ASCII only); others are replaced.
+pub const MAX_REQUEST_ID: usize = 128;
+
+/// Longest request path written into a log line, characters.
+const MAX_LOGGED_PATH: usize = 256;
 
 /// Default request body limit: 1 MiB.
 pub const DEFAULT_BODY_LIMIT: usize = 1 << 20;
@@ -92,6 +103,12 @@ pub struct AppConfig {
     pub compute_queue: usize,
     /// Largest number of waypoints in one mission file.
     pub max_mission_items: usize,
+    /// Readiness and requests in flight, shared with the server ([`crate::server`]).
+    pub lifecycle: Arc<Lifecycle>,
+    /// Log each `/healthz`, `/readyz` and `/metrics` request too (off: probes would drown the log).
+    pub log_probes: bool,
+    /// The log writer's count of dropped lines, exported by `/metrics`.
+    pub log_lines_dropped: Option<tracing_appender::non_blocking::ErrorCounter>,
 }
 
 impl Default for AppConfig {
@@ -106,6 +123,9 @@ impl Default for AppConfig {
             compute_threads: 0,
             compute_queue: DEFAULT_COMPUTE_QUEUE,
             max_mission_items: DEFAULT_MAX_MISSION_ITEMS,
+            lifecycle: Arc::default(),
+            log_probes: false,
+            log_lines_dropped: None,
         }
     }
 }
@@ -144,6 +164,8 @@ impl From<&AppConfig> for Limits {
 #[derive(Debug)]
 struct AppState {
     limits: Limits,
+    lifecycle: Arc<Lifecycle>,
+    metrics: Arc<Metrics>,
     request_timeout: Duration,
     pool: ComputePool,
     openapi_json: String,
@@ -176,12 +198,16 @@ pub fn openapi_json() -> String {
 }
 
 fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
-    OpenApiRouter::with_openapi(crate::openapi::base())
+    let (router, mut doc) = OpenApiRouter::with_openapi(crate::openapi::base())
         .routes(routes!(plan))
         .routes(routes!(route))
         .routes(routes!(table))
         .routes(routes!(healthz))
-        .split_for_parts()
+        .routes(routes!(readyz))
+        .routes(routes!(metrics_text))
+        .split_for_parts();
+    crate::openapi::add_common_responses(&mut doc);
+    (router, doc)
 }
 
 /// The whole service: routes, docs, and middleware.
@@ -189,8 +215,11 @@ pub fn app(config: &AppConfig) -> Router {
     let (routes, _) = routes_and_doc();
     let pool =
         ComputePool::new(config.compute_threads, config.compute_queue).expect("the compute threads start");
+    let metrics = Arc::new(Metrics::new(config.log_lines_dropped.clone()));
     let state = Arc::new(AppState {
         limits: Limits::from(config),
+        lifecycle: Arc::clone(&config.lifecycle),
+        metrics: Arc::clone(&metrics),
         request_timeout: config.request_timeout,
         pool,
         openapi_json: openapi_json(),
@@ -204,20 +233,26 @@ pub fn app(config: &AppConfig) -> Router {
                 .config(utoipa_swagger_ui::Config::from("/openapi.json")),
         )
         .fallback(not_found);
-    with_middleware(routes, config)
+    layered(routes, config, metrics)
 }
 
 /// Wraps `router` in the service's middleware: request id, tracing, catch-panic, timeout, body
 /// limit, CORS, and the net that turns any bare error response into problem+json. Public so that
 /// tests can put a deliberately failing route behind exactly the production stack.
 pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
+    layered(router, config, Arc::new(Metrics::new(None)))
+}
+
+/// [`with_middleware`], counting into `metrics`.
+fn layered(router: Router, config: &AppConfig, metrics: Arc<Metrics>) -> Router {
     let x_request_id = HeaderName::from_static("x-request-id");
     let router = router
         .layer(DefaultBodyLimit::max(config.body_limit))
         .layer(Extension(BodyLimit(config.body_limit)))
         .layer(TimeoutLayer::with_status_code(StatusCode::SERVICE_UNAVAILABLE, config.request_timeout))
         .layer(CatchPanicLayer::custom(panic_response))
-        .layer(middleware::from_fn(problem_for_bare_errors));
+        .layer(middleware::from_fn(problem_for_bare_errors))
+        .layer(middleware::from_fn_with_state(metrics, metrics::track));
     let router = if config.cors_origins.is_empty() {
         router
     } else {
@@ -230,18 +265,54 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
                 .max_age(Duration::from_secs(600)),
         )
     };
+    let log_probes = config.log_probes;
     router
+        .layer(middleware::from_fn_with_state(Arc::clone(&config.lifecycle), count_in_flight))
         .layer(PropagateRequestIdLayer::new(x_request_id.clone()))
         .layer(
             TraceLayer::new_for_http()
-                .make_span_with(|req: &Request| {
+                .make_span_with(move |req: &Request| {
+                    let path = req.uri().path();
+                    if !log_probes && PROBES.contains(&path) {
+                        return tracing::Span::none();
+                    }
                     let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
-                    tracing::info_span!("request", method = %req.method(), path = %req.uri().path(), request_id = %id)
+                    // Debug formatting quotes and escapes: a client's text cannot forge fields.
+                    let path: String = path.chars().take(MAX_LOGGED_PATH).collect();
+                    tracing::info_span!("request", method = %req.method(), path = ?path, request_id = %id)
                 })
                 .on_request(())
-                .on_response(DefaultOnResponse::new().level(Level::INFO).latency_unit(tower_http::LatencyUnit::Micros)),
+                .on_response(|response: &Response, latency: Duration, span: &tracing::Span| {
+                    if !span.is_disabled() {
+                        let status = response.status().as_u16();
+                        tracing::info!(
+                            status,
+                            latency_us = latency.as_micros() as u64,
+                            "finished processing request"
+                        );
+                    }
+                }),
         )
         .layer(SetRequestIdLayer::new(x_request_id, RequestIds::default()))
+        .layer(middleware::from_fn(drop_unusable_request_id))
+}
+
+/// Counts the request in flight (for the shutdown's report) while the inner service handles it.
+async fn count_in_flight(State(lifecycle): State<Arc<Lifecycle>>, req: Request, next: Next) -> Response {
+    let _in_flight = lifecycle.request();
+    next.run(req).await
+}
+
+/// A client's `x-request-id` is echoed and logged only if it is 1 to [`MAX_REQUEST_ID`] visible
+/// ASCII characters; otherwise it is removed, and a generated one takes its place.
+async fn drop_unusable_request_id(mut req: Request, next: Next) -> Response {
+    let usable = |v: &HeaderValue| {
+        (1..=MAX_REQUEST_ID).contains(&v.len()) && v.as_bytes().iter().all(|b| b.is_ascii_graphic())
+    };
+    if req.headers().get("x-request-id").is_some_and(|v| !usable(v)) {
+        req.headers_mut().remove("x-request-id");
+    }
+    next.run(req).await
 }
 
 /// Plan the four CSC candidates and the optimal one.
@@ -260,8 +331,8 @@ pub fn with_middleware(router: Router, config: &AppConfig) -> Router {
             (String = "text/csv"),
         )),
         (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
     )
@@ -272,15 +343,25 @@ async fn plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
-    let body = plan_body(&state.limits, format, req)?;
+    let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
+    let body = state.compute(move |deadline| plan_body(&limits, format, req, deadline, &metrics)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
-/// The body of a `/v1/plan` response in `format`: validation, the solve and the writer, with no
-/// HTTP in between (the handler's whole work, and what `fuzz/` drives).
-pub fn plan_body(limits: &Limits, format: Format, req: PlanRequest) -> Result<Vec<u8>, ApiError> {
+/// The body of a `/v1/plan` response in `format`: validation, the solve under `deadline` and the
+/// writer, with no HTTP in between (the handler's whole work, run on the compute pool, and what
+/// `fuzz/` drives).
+pub fn plan_body(
+    limits: &Limits,
+    format: Format,
+    req: PlanRequest,
+    deadline: &Deadline,
+    metrics: &Metrics,
+) -> Result<Vec<u8>, ApiError> {
     let input = PlanInput::try_from(req)?;
-    let plan = crate::solver::plan(&input.problem);
+    let started = std::time::Instant::now();
+    let plan = crate::solver::plan_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?;
+    metrics.observe_plan(&plan, started.elapsed());
     if let Some(step) = input.sample_step {
         check_sample_count(&plan, step, limits.max_samples)?;
     }
@@ -312,8 +393,8 @@ pub fn plan_body(limits: &Limits, format: Format, req: PlanRequest) -> Result<Ve
             (String = "text/csv"),
         )),
         (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
@@ -325,8 +406,9 @@ async fn route(
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
     let input = validate::route_input(req, state.limits.max_waypoints)?;
-    let limits = state.limits;
-    let body = state.compute(move |deadline| route_body(&limits, format, &input, deadline)).await??;
+    let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
+    let body =
+        state.compute(move |deadline| route_body(&limits, format, &input, deadline, &metrics)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
@@ -337,6 +419,7 @@ pub fn route_body(
     format: Format,
     input: &validate::RouteInput,
     deadline: &Deadline,
+    metrics: &Metrics,
 ) -> Result<Vec<u8>, ApiError> {
     let route =
         crate::mission::route(&input.mission, &RouteOptions::default(), deadline).map_err(|e| match e {
@@ -346,6 +429,7 @@ pub fn route_body(
             }
             RouteError::Stopped(_) => ApiError::Timeout,
         })?;
+    metrics.observe_mission("/v1/route", route.plans);
     if let Some(step) = input.sample_step {
         let count = response::route_sample_count(&route, step);
         check_samples(step, count, limits.max_samples, route.length, route.legs.len())?;
@@ -371,8 +455,8 @@ pub fn route_body(
     responses(
         (status = 200, description = "The n x n tables of optimal lengths and types", body = TableResponse),
         (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body is over the configured limit (default 1 MiB)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: no poses, more than --max-table-cells cells (pointer /poses), or a bad field", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
@@ -382,14 +466,20 @@ async fn table(
     JsonBody(req): JsonBody<TableRequest>,
 ) -> Result<Response, ApiError> {
     let input = validate::table_input(req, state.limits.max_table_cells)?;
-    let body = state.compute(move |deadline| table_body(&input, deadline)).await??;
+    let metrics = Arc::clone(&state.metrics);
+    let body = state.compute(move |deadline| table_body(&input, deadline, &metrics)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 
 /// The body of a `/v1/table` response for validated poses, computed under `deadline`.
-pub fn table_body(input: &validate::TableInput, deadline: &Deadline) -> Result<Vec<u8>, ApiError> {
+pub fn table_body(
+    input: &validate::TableInput,
+    deadline: &Deadline,
+    metrics: &Metrics,
+) -> Result<Vec<u8>, ApiError> {
     let table =
         crate::mission::table(&input.poses, &input.vehicle, deadline).map_err(|_| ApiError::Timeout)?;
+    metrics.observe_mission("/v1/table", table.plans);
     Ok(serde_json::to_vec(&response::table_response(&table, &input.vehicle)).expect("a table serialises"))
 }
 
@@ -418,6 +508,30 @@ fn check_sample_count(plan: &crate::solver::Plan, step: f64, limit: usize) -> Re
     let total: usize =
         lengths.iter().map(|&l| crate::path::sample_count(l, step)).fold(0, usize::saturating_add);
     check_samples(step, total, limit, lengths.iter().sum(), lengths.len())
+}
+
+/// Readiness: 200 while serving, 503 from the moment shutdown starts (so that a load balancer
+/// drains this replica before it stops).
+#[utoipa::path(get, path = "/readyz", tag = "operations", responses(
+    (status = 200, description = "The service takes requests", body = Health),
+    (status = 503, description = "The service is shutting down (type /problems/shutting-down, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
+))]
+async fn readyz(State(state): State<Arc<AppState>>) -> Result<Json<Health>, ApiError> {
+    if state.lifecycle.ready() {
+        Ok(Json(Health { status: "ready".into() }))
+    } else {
+        Err(ApiError::ShuttingDown)
+    }
+}
+
+/// Metrics in the Prometheus text format (OpenMetrics 1.0): requests by route and status, latency
+/// histograms, solver time and candidates per type, plans per mission request, problems by type
+/// (requests shed, timed out), requests in flight and log lines dropped.
+#[utoipa::path(get, path = "/metrics", tag = "operations", responses(
+    (status = 200, description = "The metrics", body = String, content_type = "application/openmetrics-text; version=1.0.0; charset=utf-8"),
+))]
+async fn metrics_text(State(state): State<Arc<AppState>>) -> Response {
+    metrics::response(&state.metrics, &state.lifecycle)
 }
 
 /// Liveness: the process is up and serving.
@@ -454,6 +568,9 @@ async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
     };
     let (mut parts, _) = response.into_parts();
     let fresh = error.into_response();
+    if let Some(kind) = fresh.extensions().get::<metrics::ProblemKind>() {
+        parts.extensions.insert(*kind);
+    }
     parts.headers.remove(header::CONTENT_LENGTH);
     parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
     Response::from_parts(parts, fresh.into_body())

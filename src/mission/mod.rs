@@ -140,11 +140,11 @@ impl<'a> Work<'a> {
         crate::path::optimal_within(plan, self.limits.as_ref())
     }
 
-    /// Plans `problem`, checking the deadline first.
+    /// Plans `problem` under the deadline (checked first, and inside the plan).
     pub fn plan(&self, problem: &Problem) -> Result<crate::solver::Plan, Stopped> {
         self.deadline.check()?;
         self.plans.fetch_add(1, Ordering::Relaxed);
-        Ok(crate::solver::plan(problem))
+        crate::solver::plan_until(problem, self.deadline)
     }
 
     /// The optimal length of `problem` within the limits (`None` when no candidate is).

@@ -45,6 +45,7 @@ use std::fmt;
 
 use nalgebra::{Unit, Vector3};
 
+use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
 use closure::{Frame, Root, inclination, polish, polish_masked, sin_inclination};
 pub use seed::SeedOptions;
@@ -299,14 +300,31 @@ impl Plan {
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
+    plan_checked(problem, None).expect("a plan without a deadline always completes")
+}
+
+/// [`plan`], stopped at `deadline`: it is checked between the seeding charts and every few
+/// polished seeds, so a stopped plan ends within a few microseconds of work (never inside
+/// Newton's iteration, whose cost it would add to).
+///
+/// # Errors
+/// [`Stopped`] when the deadline passed or was cancelled before the plan was complete.
+pub fn plan_until(problem: &Problem, deadline: &Deadline) -> Result<Plan, Stopped> {
+    plan_checked(problem, Some(deadline))
+}
+
+fn plan_checked(problem: &Problem, deadline: Option<&Deadline>) -> Result<Plan, Stopped> {
     let local = problem.relative_to_start();
     let options = if off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin() {
         SeedOptions::near_collinear()
     } else {
         SeedOptions::default()
     };
-    plan_local(problem, &local, &options)
+    plan_local(problem, &local, &options, deadline)
 }
+
+/// Seeds polished between two looks at the deadline.
+const SEEDS_PER_DEADLINE_CHECK: usize = 4;
 
 /// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
 /// backwards, make a configuration near-collinear.
@@ -323,30 +341,57 @@ fn off_line(problem: &Problem) -> f64 {
 /// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
 /// every configuration we have tested; it exists to test exactly that).
 pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
-    plan_local(problem, &problem.relative_to_start(), options)
+    plan_local(problem, &problem.relative_to_start(), options, None).expect("no deadline, no stop")
 }
 
 /// [`plan_with`] for `problem`, solved, built and verified as `local` (its start-relative form);
-/// the found paths are then moved into `problem`'s frame.
-fn plan_local(original: &Problem, local: &Problem, options: &SeedOptions) -> Plan {
+/// the found paths are then moved into `problem`'s frame. Stops with [`Stopped`] once `deadline`
+/// (if any) has passed.
+fn plan_local(
+    original: &Problem,
+    local: &Problem,
+    options: &SeedOptions,
+    deadline: Option<&Deadline>,
+) -> Result<Plan, Stopped> {
     let problem = local;
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
+    let check = || deadline.map_or(Ok(()), Deadline::check);
     // The seed lists are kept per thread between plans, so planning does not allocate for them.
     let mut seeds = SEEDS.take();
     seeds.iter_mut().for_each(Vec::clear);
+    let result = search(original, problem, &frame, &reversed, options, &check, &mut seeds);
+    SEEDS.set(seeds);
+    result
+}
+
+/// Seeds, polishes, builds and verifies: the plan of [`plan_local`] with its seed lists.
+fn search(
+    original: &Problem,
+    problem: &Problem,
+    frame: &Frame,
+    reversed: &Frame,
+    options: &SeedOptions,
+    check: &impl Fn() -> Result<(), Stopped>,
+    seeds: &mut [Vec<seed::Seed>; 4],
+) -> Result<Plan, Stopped> {
     let tables = seed::Tables::for_options(options);
-    seed::seeds(&frame, &frame, seed::Chart::Forward, options, &tables, &mut seeds);
-    seed::seeds(&reversed, &frame, seed::Chart::ReversedCap, options, &tables, &mut seeds);
-    seed::seeds(&reversed, &frame, seed::Chart::ReversedLoopCap, options, &tables, &mut seeds);
+    seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
+    check()?;
+    seed::seeds(reversed, frame, seed::Chart::ReversedCap, options, &tables, seeds);
+    seed::seeds(reversed, frame, seed::Chart::ReversedLoopCap, options, &tables, seeds);
+    check()?;
     let off_line = off_line(problem);
-    seed::straight_line_seeds(&frame, options, off_line <= NEAR_COLLINEAR_ANGLE.sin(), &mut seeds);
+    seed::straight_line_seeds(frame, options, off_line <= NEAR_COLLINEAR_ANGLE.sin(), seeds);
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let mut failure: [Option<VerifyError>; 4] = Default::default();
-    for seed in seeds.iter().flatten() {
+    for (i, seed) in seeds.iter().flatten().enumerate() {
+        if i % SEEDS_PER_DEADLINE_CHECK == SEEDS_PER_DEADLINE_CHECK - 1 {
+            check()?;
+        }
         let planar = collinear.then(|| {
             // Every plane through the common line carries a 2D solution (a continuum of roots);
             // the least inclined plane (b = 0 or pi) has the smallest radii, so the shortest paths.
@@ -354,10 +399,10 @@ fn plan_local(original: &Problem, local: &Problem, options: &SeedOptions) -> Pla
             for b in [1, 3] {
                 p[b] = if p[b].cos() >= 0.0 { 0.0 } else { PI };
             }
-            polish_masked(&frame, p, [true, false, true, false, true])
+            polish_masked(frame, p, [true, false, true, false, true])
         });
-        for root in [polish(&frame, seed.p), planar.flatten()].iter().flatten() {
-            build(problem, &frame, root, |path| {
+        for root in [polish(frame, seed.p), planar.flatten()].iter().flatten() {
+            build(problem, frame, root, |path| {
                 let slot = path.kind.index();
                 match verify::verify(problem, &path) {
                     Ok(verification) => {
@@ -383,8 +428,7 @@ fn plan_local(original: &Problem, local: &Problem, options: &SeedOptions) -> Pla
         .filter_map(Candidate::path)
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind);
-    SEEDS.set(seeds);
-    Plan { candidates, optimal }
+    Ok(Plan { candidates, optimal })
 }
 
 thread_local! {

@@ -1,0 +1,227 @@
+//! `GET /metrics`: the service's counters in the Prometheus text format (OpenMetrics 1.0).
+//!
+//! One registry per app (no global state: two apps in one process, as in the tests, count
+//! apart). Requests are labelled by their matched route, never by the raw path, so a client
+//! cannot grow the label set; the rest are labelled by closed sets (candidate type, problem type).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::http::{HeaderValue, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use prometheus_client::encoding::EncodeLabelSet;
+use prometheus_client::metrics::counter::Counter;
+use prometheus_client::metrics::family::Family;
+use prometheus_client::metrics::gauge::Gauge;
+use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
+use prometheus_client::registry::{Registry, Unit};
+
+use crate::server::Lifecycle;
+use crate::solver::{Candidate, NoSolution, Plan};
+
+/// The content type Prometheus asks for and gets.
+pub const CONTENT_TYPE: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
+
+/// The problem type of an error response, put in its extensions for [`track`] to count.
+#[derive(Debug, Clone, Copy)]
+pub struct ProblemKind(pub &'static str);
+
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RequestLabels {
+    route: &'static str,
+    method: String,
+    status: u16,
+}
+
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct RouteLabels {
+    route: &'static str,
+}
+
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct TypeLabels {
+    r#type: &'static str,
+}
+
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct NotFoundLabels {
+    r#type: &'static str,
+    reason: &'static str,
+}
+
+#[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
+struct ProblemLabels {
+    problem: &'static str,
+}
+
+type HistogramFamily<L> = Family<L, Histogram, fn() -> Histogram>;
+
+/// Every metric the service exports, and the registry that renders them.
+#[derive(Debug)]
+pub struct Metrics {
+    registry: Registry,
+    requests: Family<RequestLabels, Counter>,
+    latency: HistogramFamily<RouteLabels>,
+    in_flight: Gauge,
+    problems: Family<ProblemLabels, Counter>,
+    plan_seconds: Histogram,
+    found: Family<TypeLabels, Counter>,
+    not_found: Family<NotFoundLabels, Counter>,
+    mission_plans: HistogramFamily<RouteLabels>,
+    log_lines_dropped: Counter,
+    /// Where the dropped-line count is read at each scrape (the log writer's own counter).
+    dropped_source: Option<tracing_appender::non_blocking::ErrorCounter>,
+    dropped_seen: AtomicU64,
+}
+
+/// Request latency buckets, seconds: 50 us to about 13 s.
+fn latency_histogram() -> Histogram {
+    Histogram::new(exponential_buckets(50e-6, 2.0, 19))
+}
+
+/// Plans per route or table request: 1 to about 16 million.
+fn plans_histogram() -> Histogram {
+    Histogram::new(exponential_buckets(1.0, 4.0, 13))
+}
+
+impl Metrics {
+    /// The metrics, registered; `dropped` is the log writer's count of lines it had to drop.
+    pub fn new(dropped: Option<tracing_appender::non_blocking::ErrorCounter>) -> Self {
+        let mut registry = Registry::with_prefix("csc3d");
+        let requests = Family::default();
+        registry.register(
+            "http_requests",
+            "HTTP requests by matched route, method and status",
+            requests.clone(),
+        );
+        let latency = HistogramFamily::new_with_constructor(latency_histogram as fn() -> Histogram);
+        registry.register_with_unit(
+            "http_request_duration",
+            "Time from request to response head, by matched route",
+            Unit::Seconds,
+            latency.clone(),
+        );
+        let in_flight = Gauge::default();
+        registry.register("http_requests_in_flight", "Requests being handled now", in_flight.clone());
+        let problems = Family::default();
+        registry.register(
+            "problems",
+            "Error responses by problem type (overloaded: shed by admission control; timeout: past the request timeout)",
+            problems.clone(),
+        );
+        let plan_seconds = Histogram::new(exponential_buckets(2e-6, 2.0, 18));
+        registry.register_with_unit(
+            "solver_plan_duration",
+            "Solver time of each /v1/plan (seeding, polishing, building and verifying the four types)",
+            Unit::Seconds,
+            plan_seconds.clone(),
+        );
+        let found = Family::default();
+        registry.register("solver_candidates_found", "Candidates found, by type, in /v1/plan", found.clone());
+        let not_found = Family::default();
+        registry.register(
+            "solver_candidates_not_found",
+            "Candidates with no path, by type and reason (no-root, unverified), in /v1/plan",
+            not_found.clone(),
+        );
+        let mission_plans = HistogramFamily::new_with_constructor(plans_histogram as fn() -> Histogram);
+        registry.register(
+            "mission_plans",
+            "Plans made per /v1/route or /v1/table request",
+            mission_plans.clone(),
+        );
+        let log_lines_dropped = Counter::default();
+        registry.register(
+            "log_lines_dropped",
+            "Log lines dropped because the log writer's queue was full",
+            log_lines_dropped.clone(),
+        );
+        Self {
+            registry,
+            requests,
+            latency,
+            in_flight,
+            problems,
+            plan_seconds,
+            found,
+            not_found,
+            mission_plans,
+            log_lines_dropped,
+            dropped_source: dropped,
+            dropped_seen: AtomicU64::new(0),
+        }
+    }
+
+    /// Counts one plan of `/v1/plan`: its solver time and what each type came to.
+    pub fn observe_plan(&self, plan: &Plan, solve: Duration) {
+        self.plan_seconds.observe(solve.as_secs_f64());
+        for candidate in &plan.candidates {
+            let r#type = candidate.kind().id();
+            match candidate {
+                Candidate::Found(_) => self.found.get_or_create(&TypeLabels { r#type }).inc(),
+                Candidate::NotFound(_, why) => {
+                    let reason = match why {
+                        NoSolution::NoRoot => "no-root",
+                        NoSolution::Unverified(_) => "unverified",
+                    };
+                    self.not_found.get_or_create(&NotFoundLabels { r#type, reason }).inc()
+                }
+            };
+        }
+    }
+
+    /// Counts the plans one route or table request made.
+    pub fn observe_mission(&self, route: &'static str, plans: usize) {
+        self.mission_plans.get_or_create(&RouteLabels { route }).observe(plans as f64);
+    }
+
+    /// The metrics as OpenMetrics text, the in-flight gauge and the dropped-line count read now.
+    pub fn render(&self, lifecycle: &Lifecycle) -> String {
+        self.in_flight.set(i64::try_from(lifecycle.in_flight()).unwrap_or(i64::MAX));
+        if let Some(source) = &self.dropped_source {
+            let now = source.dropped_lines() as u64;
+            let before = self.dropped_seen.swap(now, Ordering::Relaxed);
+            self.log_lines_dropped.inc_by(now.saturating_sub(before));
+        }
+        let mut text = String::new();
+        prometheus_client::encoding::text::encode(&mut text, &self.registry).expect("writing to a String");
+        text
+    }
+}
+
+/// Middleware: counts each request by matched route, method and status, times it, and counts
+/// error responses by problem type.
+pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next) -> Response {
+    let route = route_label(req.extensions().get::<MatchedPath>().map(MatchedPath::as_str));
+    let method = req.method().as_str().to_owned();
+    let started = Instant::now();
+    let response = next.run(req).await;
+    let status = response.status().as_u16();
+    metrics.latency.get_or_create(&RouteLabels { route }).observe(started.elapsed().as_secs_f64());
+    metrics.requests.get_or_create(&RequestLabels { route, method, status }).inc();
+    if let Some(ProblemKind(problem)) = response.extensions().get::<ProblemKind>() {
+        metrics.problems.get_or_create(&ProblemLabels { problem }).inc();
+    }
+    response
+}
+
+/// The label of a matched route: one of the service's own, so the set is closed.
+fn route_label(matched: Option<&str>) -> &'static str {
+    const ROUTES: [&str; 8] =
+        ["/v1/plan", "/v1/route", "/v1/table", "/healthz", "/readyz", "/metrics", "/openapi.json", "/viewer"];
+    match matched {
+        Some(path) if path.starts_with("/viewer") => "/viewer",
+        Some(path) if path.starts_with("/docs") => "/docs",
+        Some(path) => ROUTES.iter().find(|r| **r == path).copied().unwrap_or("other"),
+        None => "unmatched",
+    }
+}
+
+/// The `/metrics` response.
+pub fn response(metrics: &Metrics, lifecycle: &Lifecycle) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static(CONTENT_TYPE))], metrics.render(lifecycle))
+        .into_response()
+}

@@ -1,0 +1,199 @@
+//! Serving connections so that no client can hold the process: a cap on open connections, a
+//! bound on each request head's size and on the time it may take to arrive, and a shutdown that
+//! ends within its grace period whatever the clients do.
+//!
+//! hyper's HTTP/1 connection does the parsing; this module owns the accept loop around it:
+//! - at most `max_connections` are served at once; past the cap, new connections wait in the
+//!   kernel's accept queue (they are not refused, and open ones keep being served);
+//! - a request head must arrive whole within `header_timeout` of the connection opening or of the
+//!   previous response, so a slow-header client and an idle keep-alive connection are both closed
+//!   then (hyper's header read timeout, which runs while a connection waits for a head);
+//! - a head larger than `max_header_bytes` is a 431 and the connection is closed;
+//! - on shutdown, [`Lifecycle::ready`] turns false at once (`/readyz` answers 503), new
+//!   connections are still accepted for `shutdown_delay` so that load balancers see the replica
+//!   leave, then accepting stops, idle connections close, in-flight requests finish, and after
+//!   `shutdown_grace` whatever is left is dropped and counted.
+
+use std::future::Future;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+use axum::Router;
+use hyper::server::conn::http1;
+use hyper_util::rt::{TokioIo, TokioTimer};
+use hyper_util::service::TowerToHyperService;
+use tokio::net::TcpListener;
+use tokio::sync::{Semaphore, watch};
+use tokio::task::JoinSet;
+
+/// Default time a request head may take to arrive, and that an idle keep-alive connection stays open.
+pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(10);
+/// Default cap on connections served at once.
+pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
+/// Default largest request head (request line and headers), bytes.
+pub const DEFAULT_MAX_HEADER_BYTES: usize = 32 * 1024;
+/// Smallest `max_header_bytes` hyper accepts.
+pub const MIN_HEADER_BYTES: usize = 8192;
+/// Default time in-flight requests get to finish after shutdown starts.
+pub const DEFAULT_SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
+
+/// How connections are served.
+#[derive(Debug, Clone)]
+pub struct ServerConfig {
+    /// Time a request head may take to arrive whole (from the connection's start or the previous
+    /// response); also how long an idle keep-alive connection is kept.
+    pub header_timeout: Duration,
+    /// Connections served at once; more wait to be accepted.
+    pub max_connections: usize,
+    /// Largest request head, bytes (at least [`MIN_HEADER_BYTES`]); a larger one is a 431.
+    pub max_header_bytes: usize,
+    /// After the shutdown signal: how long new connections are still accepted (with `/readyz` at
+    /// 503) before accepting stops.
+    pub shutdown_delay: Duration,
+    /// After accepting stops: how long in-flight requests get before the process exits anyway.
+    pub shutdown_grace: Duration,
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        Self {
+            header_timeout: DEFAULT_HEADER_TIMEOUT,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            max_header_bytes: DEFAULT_MAX_HEADER_BYTES,
+            shutdown_delay: Duration::ZERO,
+            shutdown_grace: DEFAULT_SHUTDOWN_GRACE,
+        }
+    }
+}
+
+/// What the server and the handlers share about the process's state: readiness and the
+/// requests in flight.
+#[derive(Debug)]
+pub struct Lifecycle {
+    ready: AtomicBool,
+    in_flight: AtomicUsize,
+}
+
+impl Default for Lifecycle {
+    fn default() -> Self {
+        Self { ready: AtomicBool::new(true), in_flight: AtomicUsize::new(0) }
+    }
+}
+
+impl Lifecycle {
+    /// False from the moment shutdown starts.
+    pub fn ready(&self) -> bool {
+        self.ready.load(Ordering::Relaxed)
+    }
+
+    /// Requests being handled now.
+    pub fn in_flight(&self) -> usize {
+        self.in_flight.load(Ordering::Relaxed)
+    }
+
+    /// Marks one request as started until the guard is dropped.
+    pub fn request(self: &Arc<Self>) -> InFlight {
+        self.in_flight.fetch_add(1, Ordering::Relaxed);
+        InFlight(Arc::clone(self))
+    }
+
+    fn stop_being_ready(&self) {
+        self.ready.store(false, Ordering::Relaxed);
+    }
+}
+
+/// One request in flight; counted until dropped.
+#[derive(Debug)]
+pub struct InFlight(Arc<Lifecycle>);
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        self.0.in_flight.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
+/// How serving ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Outcome {
+    /// Requests still in flight when the grace period ran out (their connections were dropped).
+    pub abandoned: usize,
+}
+
+/// Serves `app` on `listener` until `shutdown` resolves, then shuts down as the module says.
+pub async fn serve(
+    listener: TcpListener,
+    app: Router,
+    config: &ServerConfig,
+    lifecycle: Arc<Lifecycle>,
+    shutdown: impl Future<Output = ()>,
+) -> Outcome {
+    let slots = Arc::new(Semaphore::new(config.max_connections));
+    let (closing, closing_rx) = watch::channel(false);
+    let mut connections = JoinSet::new();
+    let mut http = http1::Builder::new();
+    http.timer(TokioTimer::new())
+        .header_read_timeout(config.header_timeout)
+        .max_buf_size(config.max_header_bytes.max(MIN_HEADER_BYTES));
+
+    let shutdown = async {
+        shutdown.await;
+        lifecycle.stop_being_ready();
+        tracing::info!(delay_s = config.shutdown_delay.as_secs_f64(), "shutting down: /readyz is 503");
+        tokio::time::sleep(config.shutdown_delay).await;
+    };
+    tokio::pin!(shutdown);
+    loop {
+        // A slot first: past the cap, connections wait in the accept queue.
+        let slot = tokio::select! {
+            slot = Arc::clone(&slots).acquire_owned() => slot.expect("the semaphore is never closed"),
+            () = &mut shutdown => break,
+        };
+        let stream = tokio::select! {
+            accepted = listener.accept() => match accepted {
+                Ok((stream, _)) => stream,
+                Err(e) => {
+                    // Out of file descriptors, say: wait instead of spinning.
+                    tracing::warn!(error = %e, "accept failed");
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                    continue;
+                }
+            },
+            () = &mut shutdown => break,
+        };
+        let _ = stream.set_nodelay(true);
+        let connection = http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(app.clone()));
+        let mut closing = closing_rx.clone();
+        connections.spawn(async move {
+            let _slot = slot;
+            tokio::pin!(connection);
+            tokio::select! {
+                _ = connection.as_mut() => return,
+                _ = closing.wait_for(|&c| c) => {}
+            }
+            // Closes the connection once idle; a request in flight finishes first.
+            connection.as_mut().graceful_shutdown();
+            let _ = connection.await;
+        });
+        // Reap finished connections so that the set does not grow with the process's age.
+        while connections.try_join_next().is_some() {}
+    }
+    drop(listener);
+    let _ = closing.send(true);
+    let open = connections.len();
+    tracing::info!(open, grace_s = config.shutdown_grace.as_secs_f64(), "stopped accepting; draining");
+    let drained = tokio::time::timeout(config.shutdown_grace, async {
+        while connections.join_next().await.is_some() {}
+    })
+    .await;
+    let abandoned = if drained.is_ok() { 0 } else { lifecycle.in_flight() };
+    if drained.is_err() {
+        tracing::warn!(
+            abandoned,
+            connections = connections.len(),
+            "grace period over: dropping the connections left"
+        );
+        connections.abort_all();
+    }
+    Outcome { abandoned }
+}
