@@ -41,13 +41,16 @@ struct Cli {
     /// Largest number of cells (n x n) in one table.
     #[arg(long, env = "MAX_TABLE_CELLS", default_value_t = api::DEFAULT_MAX_TABLE_CELLS)]
     max_table_cells: usize,
-    /// Compute threads for routes and tables; 0 means one per core.
+    /// Compute threads of each of the two lanes (plans; routes and tables); 0 means one per core.
     #[arg(long, env = "COMPUTE_THREADS", default_value_t = 0)]
     compute_threads: usize,
     /// Compute jobs (routes, tables) queued or running at once; past it, requests get a 503 with
     /// Retry-After.
     #[arg(long, env = "COMPUTE_QUEUE", default_value_t = api::DEFAULT_COMPUTE_QUEUE)]
     compute_queue: usize,
+    /// Plans queued or running at once; past it, requests get a 503 with Retry-After.
+    #[arg(long, env = "PLAN_QUEUE", default_value_t = api::DEFAULT_PLAN_QUEUE)]
+    plan_queue: usize,
     /// Largest number of waypoints in one mission file (?format=qgc or wpl).
     #[arg(long, env = "MAX_MISSION_ITEMS", default_value_t = api::DEFAULT_MAX_MISSION_ITEMS)]
     max_mission_items: usize,
@@ -201,6 +204,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
         ("--max-table-cells", cli.max_table_cells, 1, api::MAX_TABLE_CELLS_LIMIT),
         ("--compute-threads", cli.compute_threads, 0, api::MAX_COMPUTE_LIMIT),
         ("--compute-queue", cli.compute_queue, 1, api::MAX_COMPUTE_LIMIT),
+        ("--plan-queue", cli.plan_queue, 1, api::MAX_COMPUTE_LIMIT),
         ("--max-mission-items", cli.max_mission_items, 2, api::MAX_MISSION_ITEMS_LIMIT),
         ("--max-connections", cli.max_connections, 1, MAX_CONNECTIONS_LIMIT),
         ("--max-header-bytes", cli.max_header_bytes, server::MIN_HEADER_BYTES, MAX_HEADER_BYTES_LIMIT),
@@ -232,6 +236,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
         max_table_cells: cli.max_table_cells,
         compute_threads: cli.compute_threads,
         compute_queue: cli.compute_queue,
+        plan_queue: cli.plan_queue,
         max_mission_items: cli.max_mission_items,
         lifecycle: std::sync::Arc::default(),
         log_probes: cli.log_probes,

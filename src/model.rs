@@ -25,6 +25,34 @@ pub const MIN_DIRECTION_NORM: f64 = 1e-9;
 /// exact as the verification says. Any mission in a local frame is far inside it.
 pub const MAX_COORDINATE: f64 = 1e9;
 
+/// Largest rounding of the caller's frame, relative to the turn radius, that a problem may carry.
+///
+/// A path is verified relative to its start, then written in the caller's frame, where each
+/// coordinate is rounded to an ulp of its magnitude: on an arc of radius `r_h` that turns the
+/// directions read from the path by up to about `4 |x| eps / r_h`. Past this bound (a turn radius
+/// of 2e-11 m at 1000 m, say, found by fuzzing) the numbers cannot hold the path, so the problem is
+/// refused; the bound is [`coordinate_limit`].
+pub const FRAME_ROUNDING: f64 = 1e-6;
+
+/// The bound of a [`ModelError::OutOfRange`] as its message says it.
+fn limit_text(limit: f64) -> String {
+    if limit >= MAX_COORDINATE {
+        format!("{MAX_COORDINATE:e} m")
+    } else {
+        format!(
+            "{} m for this vehicle's turn radius (farther out, a coordinate's rounding is more than 1e-6 of the \
+             radius: move the frame's origin nearer)",
+            Metres(limit)
+        )
+    }
+}
+
+/// The largest coordinate magnitude accepted for `vehicle`: [`MAX_COORDINATE`], or less for a
+/// vehicle whose turns are under a metre (see [`FRAME_ROUNDING`]).
+pub fn coordinate_limit(vehicle: &Vehicle) -> f64 {
+    MAX_COORDINATE.min(vehicle.horizontal_radius() * FRAME_ROUNDING / (4.0 * f64::EPSILON))
+}
+
 /// Largest accepted ratio of the start-goal distance to the vertical turn radius (for
 /// `r_v = 20 m`, 200,000 km).
 ///
@@ -64,13 +92,16 @@ pub enum ModelError {
     /// A position coordinate is not finite.
     #[error("position must have three finite coordinates")]
     Position,
-    /// A position coordinate is beyond [`MAX_COORDINATE`] in magnitude.
-    #[error("position coordinate {} m is beyond the accepted range of +-{MAX_COORDINATE:e} m", Metres(*.coordinate))]
+    /// A position coordinate is beyond [`MAX_COORDINATE`] in magnitude, or beyond the smaller
+    /// [`coordinate_limit`] of a vehicle with turns under a metre.
+    #[error("position coordinate {} m is beyond the accepted range of +-{}", Metres(*.coordinate), limit_text(*.limit))]
     OutOfRange {
         /// Which pose.
         end: End,
         /// The offending coordinate, metres.
         coordinate: f64,
+        /// The bound it is beyond, metres.
+        limit: f64,
     },
     /// A direction is not finite or too short to normalise.
     #[error("direction must be finite with norm >= {MIN_DIRECTION_NORM:e}, got norm {0:e}")]
@@ -361,7 +392,12 @@ pub fn unit_direction(v: Vector3<f64>) -> Result<Unit<Vector3<f64>>, ModelError>
 
 /// The largest coordinate of `position` in magnitude if it is beyond [`MAX_COORDINATE`].
 pub fn out_of_range(position: &Vector3<f64>) -> Option<f64> {
-    position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).filter(|c| c.abs() > MAX_COORDINATE)
+    beyond(position, MAX_COORDINATE)
+}
+
+/// The largest coordinate of `position` in magnitude if it is beyond `limit`.
+fn beyond(position: &Vector3<f64>, limit: f64) -> Option<f64> {
+    position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).filter(|c| c.abs() > limit)
 }
 
 /// Bounds on the climb angle (the angle of the flight direction above the horizontal, radians) that
@@ -451,7 +487,7 @@ impl Problem {
     /// # Errors
     /// [`ModelError::TooFar`] when the distance is not finite or exceeds [`MAX_DISTANCE_RATIO`]
     /// vertical radii; [`ModelError::TooClose`] when the existence check fails;
-    /// [`ModelError::OutOfRange`] for a coordinate beyond [`MAX_COORDINATE`] (start first).
+    /// [`ModelError::OutOfRange`] for a coordinate beyond [`coordinate_limit`] (start first).
     pub fn new(start: Pose, goal: Pose, vehicle: Vehicle) -> Result<Self, ModelError> {
         let distance = scaled_norm(&(goal.position - start.position));
         let min_distance = 4.0 * vehicle.vertical_radius();
@@ -462,9 +498,10 @@ impl Problem {
         if distance <= min_distance {
             return Err(ModelError::TooClose { distance, min_distance });
         }
+        let limit = coordinate_limit(&vehicle);
         for (end, pose) in [(End::Start, &start), (End::Goal, &goal)] {
-            if let Some(coordinate) = out_of_range(&pose.position) {
-                return Err(ModelError::OutOfRange { end, coordinate });
+            if let Some(coordinate) = beyond(&pose.position, limit) {
+                return Err(ModelError::OutOfRange { end, coordinate, limit });
             }
         }
         Ok(Self { start, goal, vehicle })

@@ -64,6 +64,9 @@ pub const DEFAULT_MAX_WAYPOINTS: usize = 100;
 pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
 /// Default number of compute jobs (routes, tables) queued or running at once; past it, a 503.
 pub const DEFAULT_COMPUTE_QUEUE: usize = 64;
+/// Default number of plans queued or running at once; past it, a 503. A plan is at most a few
+/// milliseconds of work, so a full queue drains in well under a second.
+pub const DEFAULT_PLAN_QUEUE: usize = 256;
 /// Default largest number of waypoints in a mission file (`qgc`, `wpl`): autopilot boards hold
 /// about 500 to 700 items.
 pub const DEFAULT_MAX_MISSION_ITEMS: usize = 500;
@@ -97,10 +100,12 @@ pub struct AppConfig {
     pub max_waypoints: usize,
     /// Largest number of cells (`n x n`) in one table.
     pub max_table_cells: usize,
-    /// Compute threads for routes and tables; 0 is one per core.
+    /// Compute threads of each lane (plans; routes and tables); 0 is one per core.
     pub compute_threads: usize,
-    /// Compute jobs queued or running at once before requests get a 503 with `Retry-After`.
+    /// Route and table jobs queued or running at once before requests get a 503 with `Retry-After`.
     pub compute_queue: usize,
+    /// Plans queued or running at once before requests get a 503 with `Retry-After`.
+    pub plan_queue: usize,
     /// Largest number of waypoints in one mission file.
     pub max_mission_items: usize,
     /// Readiness and requests in flight, shared with the server ([`crate::server`]).
@@ -122,6 +127,7 @@ impl Default for AppConfig {
             max_table_cells: DEFAULT_MAX_TABLE_CELLS,
             compute_threads: 0,
             compute_queue: DEFAULT_COMPUTE_QUEUE,
+            plan_queue: DEFAULT_PLAN_QUEUE,
             max_mission_items: DEFAULT_MAX_MISSION_ITEMS,
             lifecycle: Arc::default(),
             log_probes: false,
@@ -167,18 +173,32 @@ struct AppState {
     lifecycle: Arc<Lifecycle>,
     metrics: Arc<Metrics>,
     request_timeout: Duration,
-    pool: ComputePool,
+    /// The compute pool's two lanes: plans, each a few milliseconds at most, do not wait behind
+    /// routes and tables, which can take seconds (the OS shares the cores between the lanes).
+    plans: ComputePool,
+    missions: ComputePool,
     openapi_json: String,
 }
 
+/// Which lane of the compute pool a job runs on.
+#[derive(Debug, Clone, Copy)]
+enum Lane {
+    Plans,
+    Missions,
+}
+
 impl AppState {
-    /// Runs `job` on the compute pool under the request's deadline.
-    async fn compute<T, F>(&self, job: F) -> Result<T, ApiError>
+    /// Runs `job` on the compute pool's `lane` under the request's deadline.
+    async fn compute<T, F>(&self, lane: Lane, job: F) -> Result<T, ApiError>
     where
         F: FnOnce(&Deadline) -> T + Send + 'static,
         T: Send + 'static,
     {
-        self.pool.run(Deadline::after(self.request_timeout), job).await.map_err(|e| match e {
+        let pool = match lane {
+            Lane::Plans => &self.plans,
+            Lane::Missions => &self.missions,
+        };
+        pool.run(Deadline::after(self.request_timeout), job).await.map_err(|e| match e {
             ComputeError::Busy => ApiError::Overloaded,
             ComputeError::Dropped => ApiError::Internal,
         })
@@ -213,15 +233,15 @@ fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
 /// The whole service: routes, docs, and middleware.
 pub fn app(config: &AppConfig) -> Router {
     let (routes, _) = routes_and_doc();
-    let pool =
-        ComputePool::new(config.compute_threads, config.compute_queue).expect("the compute threads start");
+    let lane = |queue| ComputePool::new(config.compute_threads, queue).expect("the compute threads start");
     let metrics = Arc::new(Metrics::new(config.log_lines_dropped.clone()));
     let state = Arc::new(AppState {
         limits: Limits::from(config),
         lifecycle: Arc::clone(&config.lifecycle),
         metrics: Arc::clone(&metrics),
         request_timeout: config.request_timeout,
-        pool,
+        plans: lane(config.plan_queue),
+        missions: lane(config.compute_queue),
         openapi_json: openapi_json(),
     });
     let routes = routes
@@ -334,7 +354,7 @@ async fn drop_unusable_request_id(mut req: Request, next: Next) -> Response {
         (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 503, description = "The request did not complete within the configured timeout", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 503, description = "The request did not complete within the configured timeout (the solve is stopped), or the plan queue is full (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
 async fn plan(
@@ -344,7 +364,9 @@ async fn plan(
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
     let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
-    let body = state.compute(move |deadline| plan_body(&limits, format, req, deadline, &metrics)).await??;
+    let body = state
+        .compute(Lane::Plans, move |deadline| plan_body(&limits, format, req, deadline, &metrics))
+        .await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
@@ -407,8 +429,9 @@ async fn route(
     let format = formats::format_of(query.as_deref())?;
     let input = validate::route_input(req, state.limits.max_waypoints)?;
     let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
-    let body =
-        state.compute(move |deadline| route_body(&limits, format, &input, deadline, &metrics)).await??;
+    let body = state
+        .compute(Lane::Missions, move |deadline| route_body(&limits, format, &input, deadline, &metrics))
+        .await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
@@ -467,7 +490,8 @@ async fn table(
 ) -> Result<Response, ApiError> {
     let input = validate::table_input(req, state.limits.max_table_cells)?;
     let metrics = Arc::clone(&state.metrics);
-    let body = state.compute(move |deadline| table_body(&input, deadline, &metrics)).await??;
+    let body =
+        state.compute(Lane::Missions, move |deadline| table_body(&input, deadline, &metrics)).await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 

@@ -11,8 +11,8 @@ use super::dto::{
 use super::error::ApiError;
 use crate::mission::{Mission, Waypoint};
 use crate::model::{
-    ClimbLimits, End, ModelError, Origin, Pose, Problem, STANDARD_GRAVITY, Vehicle, out_of_range,
-    unit_direction,
+    ClimbLimits, End, MAX_COORDINATE, ModelError, Origin, Pose, Problem, STANDARD_GRAVITY, Vehicle,
+    out_of_range, unit_direction,
 };
 
 /// A validated planning request.
@@ -223,7 +223,7 @@ fn position(v: &Vec3, at: &str, errors: &mut Vec<FieldError>) -> Option<Vector3<
     let detail = if !position.iter().all(|c| c.is_finite()) {
         "position must be three finite numbers (metres)".to_owned()
     } else if let Some(coordinate) = out_of_range(&position) {
-        ModelError::OutOfRange { end: End::Start, coordinate }.to_string()
+        ModelError::OutOfRange { end: End::Start, coordinate, limit: MAX_COORDINATE }.to_string()
     } else {
         return Some(position);
     };

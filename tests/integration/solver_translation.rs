@@ -2,8 +2,9 @@
 //! bound gives the same lengths and the same found pattern as where it is, and a position past the
 //! bound is refused with a pointer to it.
 
-use csc3d::model::{End, MAX_COORDINATE, ModelError, Pose, Problem};
-use csc3d::solver::{CscType, plan};
+use csc3d::model::{End, MAX_COORDINATE, ModelError, Pose, Problem, Vehicle, coordinate_limit};
+use csc3d::solver::verify::verify;
+use csc3d::solver::{Candidate, CscType, plan};
 use nalgebra::Vector3;
 use serde_json::json;
 
@@ -110,7 +111,9 @@ fn a_position_just_past_the_bound_is_refused_with_its_pose() {
     let inside = Problem::new(pose(MAX_COORDINATE - 1000.0), pose(MAX_COORDINATE), v);
     assert!(inside.is_ok(), "on the bound is inside it: {inside:?}");
     match Problem::new(pose(past), pose(past + 1000.0), v) {
-        Err(ModelError::OutOfRange { end: End::Start, coordinate }) => assert!(coordinate > MAX_COORDINATE),
+        Err(ModelError::OutOfRange { end: End::Start, coordinate, .. }) => {
+            assert!(coordinate > MAX_COORDINATE)
+        }
         other => panic!("expected the start out of range, got {other:?}"),
     }
     match Problem::new(pose(MAX_COORDINATE - 1000.0), pose(past), v) {
@@ -159,5 +162,48 @@ async fn the_service_reports_tiny_and_huge_distances_with_their_magnitudes() {
         let reply = crate::common::plan(&body).await;
         let problem = reply.problem(422);
         assert!(problem["detail"].as_str().unwrap().contains(expected), "{problem}");
+    }
+}
+
+/// Found by `cargo fuzz run solver`: turn radii of 2e-11 m, 1000 m from the origin. There the
+/// caller's coordinates round each point by about 1e-13 m, half a percent of a radius, so the
+/// path (verified relative to its start) could not be written in the caller's frame: its numbers
+/// failed verification as the caller reads them. Such a frame is refused with its bound; the same
+/// problem near the origin is solved, and every path verifies there in the caller's frame.
+#[test]
+fn a_frame_too_coarse_for_the_turn_radius_is_refused() {
+    let vehicle = Vehicle::from_performance(2.55e-10, 11.48977152, 2.55e-10).unwrap();
+    let start = Pose::new(
+        Vector3::new(1.184807328180753e-303, 0.0, -1000.0),
+        Vector3::new(-0.0007812304504103363, -0.007031074053693026, -0.9999749765252304),
+    )
+    .unwrap();
+    let goal = Pose::new(
+        Vector3::new(1.6777215e-5, -4.6289887048143715e-299, -1000.0),
+        Vector3::new(-1.528888345105455e-5, -0.999999999883125, 8.305e-320),
+    )
+    .unwrap();
+    let limit = coordinate_limit(&vehicle);
+    assert!(limit < 1.0, "a 2e-11 m turn allows coordinates of {limit} m");
+    match Problem::new(start, goal, vehicle) {
+        Err(e @ ModelError::OutOfRange { end: End::Start, coordinate, .. }) => {
+            assert_eq!(coordinate, -1000.0);
+            assert!(e.to_string().contains("move the frame's origin nearer"), "{e}");
+        }
+        other => panic!("expected the start refused as out of range for the vehicle, got {other:?}"),
+    }
+    let up = Vector3::new(0.0, 0.0, 1000.0);
+    let near = Problem::new(
+        Pose { position: start.position + up, ..start },
+        Pose { position: goal.position + up, ..goal },
+        vehicle,
+    )
+    .unwrap();
+    let plan = plan(&near);
+    assert!(plan.candidates.iter().any(|c| c.path().is_some()), "near the origin the tiny vehicle has paths");
+    for path in plan.candidates.iter().filter_map(Candidate::path) {
+        if let Err(e) = verify(&near, path) {
+            panic!("{} fails verification in the caller's frame: {e}", path.kind);
+        }
     }
 }

@@ -1,0 +1,445 @@
+"""Hostile and careless clients against a release server: each scenario starts its own server.
+
+Usage: python3 scripts/hostile.py BINARY [SCENARIO ...]   (default: all, in the order below)
+
+Scenarios, each printing its figures and failing with what it measured:
+  stderr-pipe   stderr is a pipe nobody reads: 5000 requests in a row all succeed, and past the
+                log queue (8192 lines) the dropped lines are counted in /metrics
+  slowloris     1000 connections send headers a byte a second: all are cut off within the
+                header timeout (+1 s), while a normal client's plan p99 stays < 20 ms
+  big-headers   2000 connections each hold 300 KB of unfinished headers: peak RSS < 200 MB
+  shutdown      SIGTERM with 1000 idle keep-alive connections, a half-sent request and plans under
+                load: /readyz is 503 within 100 ms, every plan sent completes, exit 0 within
+                grace + 1 s
+  flood         32 connections flood the most expensive valid requests: /healthz p99 < 50 ms and
+                the paper's example is still answered; with a 1 ms timeout an expensive plan is a
+                503 problem and its CPU work stops (CPU time measured)
+  amplification a 1 MB unknown key is a 422 of at most 16 KB
+
+Standard library only.
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import os
+import resource
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+FIGURE4 = {
+    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
+    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+}
+# Near-collinear and reversed (a U-turn along the line): the slowest of 300 such configurations
+# probed (the dense seeding of the costliest family), about 5 ms of solver time, 100x the
+# paper's example over HTTP.
+NEAR_COLLINEAR = {
+    "start": {"position": [0, 0, 0], "direction": [1, 0.00017775465459645678, -0.0012487253275626148]},
+    "goal": {"position": [386.66976627761863, 0, 0], "direction": [-1, 0.0010939053711089062, 2.993594127103876e-05]},
+    "vehicle": {"horizontal_turn_radius": 30, "vertical_turn_radius": 90},
+}
+# The costliest request the default limits allow: 100 waypoints, every direction free.
+EXPENSIVE_ROUTE = {
+    "waypoints": [{"position": [600.0 * i, 300.0 * (i % 2), 20.0 * (i % 3)]} for i in range(100)],
+    "vehicle": {"horizontal_turn_radius": 30, "vertical_turn_radius": 90},
+}
+
+
+class Failed(Exception):
+    pass
+
+
+def check(condition: bool, what: str) -> None:
+    print(("ok: " if condition else "FAIL: ") + what, flush=True)
+    if not condition:
+        raise Failed(what)
+
+
+def raise_fd_limit() -> None:
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
+
+
+class Server:
+    """A release server on a free port, with the given flags and stderr."""
+
+    def __init__(self, binary: str, *flags: str, stderr: Any = subprocess.DEVNULL, env: dict[str, str] | None = None):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            self.port = s.getsockname()[1]
+        environment = dict(os.environ, HOST="127.0.0.1", PORT=str(self.port), RUST_LOG="info", **(env or {}))
+        self.process = subprocess.Popen([binary, *flags], stderr=stderr, env=environment, preexec_fn=raise_fd_limit)
+        deadline = time.time() + 10
+        while time.time() < deadline:
+            try:
+                if self.get("/healthz")[0] == 200:
+                    return
+            except OSError:
+                time.sleep(0.05)
+        raise Failed("the server did not start")
+
+    def request(self, method: str, path: str, body: Any = None, timeout: float = 30) -> tuple[int, bytes]:
+        connection = http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout)
+        try:
+            data = None if body is None else (body if isinstance(body, bytes) else json.dumps(body).encode())
+            headers = {"content-type": "application/json"} if data is not None else {}
+            connection.request(method, path, body=data, headers=headers)
+            response = connection.getresponse()
+            return response.status, response.read()
+        finally:
+            connection.close()
+
+    def get(self, path: str) -> tuple[int, bytes]:
+        return self.request("GET", path, timeout=5)
+
+    def cpu_seconds(self) -> float:
+        fields = open(f"/proc/{self.process.pid}/stat").read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def peak_rss_mb(self) -> float:
+        for line in open(f"/proc/{self.process.pid}/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+        raise Failed("no VmHWM")
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+
+
+def timed(server: Server, body: Any, path: str = "/v1/plan") -> tuple[int, float]:
+    started = time.perf_counter()
+    status, _ = server.request("POST", path, body)
+    return status, 1000 * (time.perf_counter() - started)
+
+
+def p99(samples: list[float]) -> float:
+    return statistics.quantiles(samples, n=100)[98] if len(samples) >= 2 else max(samples)
+
+
+def background(target: Callable[[], None], count: int) -> list[threading.Thread]:
+    threads = [threading.Thread(target=target, daemon=True) for _ in range(count)]
+    for t in threads:
+        t.start()
+    return threads
+
+
+def stderr_pipe(binary: str) -> None:
+    read_end, write_end = os.pipe()  # nobody reads read_end
+    server = Server(binary, stderr=write_end)
+    try:
+        connection = http.client.HTTPConnection("127.0.0.1", server.port, timeout=10)
+        body = json.dumps(FIGURE4).encode()
+        ok = 0
+        started = time.time()
+        for _ in range(5000):
+            connection.request("POST", "/v1/plan", body=body, headers={"content-type": "application/json"})
+            response = connection.getresponse()
+            response.read()
+            ok += response.status == 200
+        elapsed = time.time() - started
+        check(ok == 5000, f"5000 requests with stderr a full pipe: {ok} answered 200 in {elapsed:.1f} s")
+        # Past the log queue's 8192 lines, lines are dropped, and counted.
+        for _ in range(5000):
+            connection.request("POST", "/v1/plan", body=body, headers={"content-type": "application/json"})
+            connection.getresponse().read()
+        status, metrics = server.get("/metrics")
+        dropped = next(
+            float(line.split()[-1]) for line in metrics.decode().splitlines() if line.startswith("csc3d_log_lines_dropped_total")
+        )
+        check(dropped > 0, f"dropped log lines are counted: csc3d_log_lines_dropped_total = {dropped:.0f}")
+    finally:
+        server.stop()
+        os.close(read_end)
+        os.close(write_end)
+
+
+def slowloris(binary: str) -> None:
+    timeout = 5.0
+    server = Server(binary, "--header-timeout", str(timeout))
+    try:
+        sockets = []
+        for _ in range(1000):
+            s = socket.create_connection(("127.0.0.1", server.port))
+            s.setblocking(False)
+            sockets.append(s)
+        opened = time.time()
+        closed_at: dict[int, float] = {}
+        latencies: list[float] = []
+        stop = threading.Event()
+
+        def normal_client() -> None:
+            while not stop.is_set():
+                status, ms = timed(server, FIGURE4)
+                if status == 200:
+                    latencies.append(ms)
+                time.sleep(0.01)
+
+        background(normal_client, 1)
+        head = b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nX-Slow: " + b"a" * 100
+        position = 0
+        while len(closed_at) < len(sockets) and time.time() - opened < timeout + 5:
+            for i, s in enumerate(sockets):
+                if i in closed_at:
+                    continue
+                try:
+                    if s.recv(1) == b"":
+                        closed_at[i] = time.time() - opened
+                        continue
+                except BlockingIOError:
+                    pass
+                except OSError:
+                    closed_at[i] = time.time() - opened
+                    continue
+                try:
+                    s.send(head[position % len(head) : position % len(head) + 1])
+                except OSError:
+                    closed_at[i] = time.time() - opened
+            position += 1
+            time.sleep(1)
+        stop.set()
+        latest = max(closed_at.values(), default=float("inf"))
+        check(
+            len(closed_at) == 1000 and latest <= timeout + 1,
+            f"slowloris: {len(closed_at)}/1000 connections cut off, the last after {latest:.1f} s (header timeout {timeout} s)",
+        )
+        check(
+            len(latencies) > 50 and p99(latencies) < 20,
+            f"a normal client meanwhile: {len(latencies)} plans, p99 {p99(latencies):.2f} ms (< 20 ms)",
+        )
+        for s in sockets:
+            s.close()
+    finally:
+        server.stop()
+
+
+def big_headers(binary: str) -> None:
+    server = Server(binary)
+    try:
+        before = server.peak_rss_mb()
+        chunk = b"GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + b"a" * (300 * 1024)
+        sockets = []
+        for _ in range(2000):
+            s = socket.socket()
+            s.setblocking(False)
+            try:
+                s.connect(("127.0.0.1", server.port))
+            except BlockingIOError:
+                pass
+            sockets.append(s)
+        sent = [0] * len(sockets)
+        started = time.time()
+        while time.time() - started < 8:
+            progress = False
+            for i, s in enumerate(sockets):
+                if sent[i] >= len(chunk):
+                    continue
+                try:
+                    n = s.send(chunk[sent[i] : sent[i] + 65536])
+                    sent[i] += n
+                    progress = progress or n > 0
+                except (BlockingIOError, InterruptedError):
+                    pass
+                except OSError:
+                    sent[i] = len(chunk)  # refused or reset: the server let go of it
+            if not progress:
+                time.sleep(0.1)
+        peak = server.peak_rss_mb()
+        status, _ = server.get("/healthz")
+        for s in sockets:
+            s.close()
+        check(
+            peak < 200,
+            f"2000 connections x 300 KB of unfinished headers: peak RSS {peak:.0f} MB (at start {before:.0f} MB, < 200 MB)",
+        )
+        check(status == 200, "the server still answers /healthz")
+    finally:
+        server.stop()
+
+
+def shutdown(binary: str) -> None:
+    grace, delay = 3.0, 1.0
+    server = Server(binary, "--shutdown-grace", str(grace), "--shutdown-delay", str(delay))
+    try:
+        idle = []
+        for _ in range(1000):
+            c = http.client.HTTPConnection("127.0.0.1", server.port, timeout=30)
+            c.request("GET", "/healthz")
+            c.getresponse().read()
+            idle.append(c)  # kept open: an idle keep-alive connection
+        half = socket.create_connection(("127.0.0.1", server.port))
+        half.sendall(b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n")
+        results: list[str] = []
+        stop = threading.Event()
+
+        def load() -> None:
+            while not stop.is_set():
+                try:
+                    status, _ = server.request("POST", "/v1/route", EXPENSIVE_ROUTE_SMALL, timeout=30)
+                    results.append(str(status))
+                except ConnectionRefusedError:
+                    results.append("refused")  # after accepting stopped: never sent
+                    time.sleep(0.05)
+                except OSError as e:
+                    results.append(f"broken: {e!r}")
+
+        threads = background(load, 8)
+        time.sleep(1)
+        signalled = time.time()
+        server.process.send_signal(signal.SIGTERM)
+        first_503 = None
+        while time.time() - signalled < delay:
+            try:
+                if server.get("/readyz")[0] == 503:
+                    first_503 = time.time() - signalled
+                    break
+            except OSError:
+                break
+            time.sleep(0.01)
+        code = server.process.wait(timeout=grace + delay + 10)
+        exited = time.time() - signalled
+        stop.set()
+        for t in threads:
+            t.join(timeout=30)
+        completed = results.count("200")
+        broken = [r for r in results if r not in ("200", "refused")]
+        check(first_503 is not None and first_503 < 0.1, f"/readyz is 503 {1000 * (first_503 or -1):.0f} ms after SIGTERM (< 100 ms)")
+        check(code == 0, f"exit code after SIGTERM: {code}")
+        check(
+            exited <= delay + grace + 1,
+            f"exited {exited:.2f} s after SIGTERM with 1000 idle connections and a half-sent request (delay {delay} + grace {grace} + 1 s)",
+        )
+        check(completed > 0 and not broken, f"plans under load: {completed} completed, {len(broken)} broken {broken[:3]}")
+        half.close()
+    finally:
+        server.stop()
+
+
+# Routes of 12 legs, about 100 ms each: in flight when SIGTERM comes.
+EXPENSIVE_ROUTE_SMALL = {"waypoints": EXPENSIVE_ROUTE["waypoints"][:12], "vehicle": EXPENSIVE_ROUTE["vehicle"]}
+
+
+def flood(binary: str) -> None:
+    server = Server(binary)
+    try:
+        stop = threading.Event()
+        answered: list[int] = []
+
+        def flooder(body: Any, path: str) -> Callable[[], None]:
+            def run() -> None:
+                while not stop.is_set():
+                    try:
+                        answered.append(server.request("POST", path, body, timeout=60)[0])
+                    except OSError:
+                        answered.append(0)
+
+            return run
+
+        background(flooder(EXPENSIVE_ROUTE, "/v1/route"), 16)
+        background(flooder(NEAR_COLLINEAR, "/v1/plan"), 16)
+        time.sleep(1)
+        health: list[float] = []
+        plans: list[tuple[int, float]] = []
+        started = time.time()
+        while time.time() - started < 10:
+            t = time.perf_counter()
+            status, _ = server.get("/healthz")
+            health.append(1000 * (time.perf_counter() - t))
+            if len(health) % 10 == 0:
+                plans.append(timed(server, FIGURE4))
+            time.sleep(0.01)
+        stop.set()
+        codes = sorted(set(answered))
+        check(p99(health) < 50, f"/healthz under a 32-connection flood: {len(health)} probes, p99 {p99(health):.1f} ms (< 50 ms); flood statuses {codes}")
+        ok = [ms for status, ms in plans if status == 200]
+        check(len(ok) == len(plans), f"the paper's example meanwhile: {len(ok)}/{len(plans)} answered 200, p99 {p99(ok):.1f} ms")
+    finally:
+        server.stop()
+    # A 1 ms timeout: the expensive plan is a 503 and its work stops. CPU time per request, less
+    # that of a request refused before any solving (the HTTP and validation overhead), with the
+    # timeout against without.
+    too_close = dict(NEAR_COLLINEAR, goal={"position": [100, 0, 0], "direction": [1, 0, 0]})
+    cpu = {}
+    for timeout in ["10", "0.001"]:
+        server = Server(binary, "--request-timeout", timeout)
+        try:
+
+            def cpu_ms(body: Any) -> tuple[list[int], float]:
+                before = server.cpu_seconds()
+                statuses = [timed(server, body)[0] for _ in range(200)]
+                return statuses, (server.cpu_seconds() - before) / len(statuses) * 1000
+
+            _, overhead = cpu_ms(too_close)
+            statuses, total = cpu_ms(NEAR_COLLINEAR)
+            cpu[timeout] = total - overhead
+            if timeout == "0.001":
+                status, body = server.request("POST", "/v1/plan", NEAR_COLLINEAR)
+                problem = json.loads(body)
+                check(
+                    statuses.count(503) >= 190 and problem.get("type") == "/problems/timeout",
+                    f"with --request-timeout 0.001: {statuses.count(503)}/200 near-collinear plans are a 503 {problem.get('type')}",
+                )
+            else:
+                check(statuses.count(200) == 200, "with the default timeout all 200 near-collinear plans succeed")
+        finally:
+            server.stop()
+    check(
+        cpu["0.001"] < 1.5 and cpu["0.001"] < 0.6 * cpu["10"],
+        f"solver CPU per near-collinear request (less the overhead of a refused one): {cpu['10']:.2f} ms to "
+        f"completion, {cpu['0.001']:.2f} ms with the 1 ms timeout (the solve stops at its deadline)",
+    )
+
+
+def amplification(binary: str) -> None:
+    server = Server(binary)
+    try:
+        body = json.dumps(dict(FIGURE4, **{"k" * 1_000_000: 1})).encode()
+        status, reply = server.request("POST", "/v1/plan", body)
+        check(status == 422 and len(reply) <= 16 * 1024, f"a 1 MB unknown key: {status}, {len(reply)} bytes (<= 16384)")
+        many = dict(FIGURE4, **{f"unknown{i}" + "x" * 2000: i for i in range(400)})
+        status, reply = server.request("POST", "/v1/plan", json.dumps(many).encode())
+        check(status == 422 and len(reply) <= 16 * 1024, f"400 long unknown keys: {status}, {len(reply)} bytes (<= 16384)")
+    finally:
+        server.stop()
+
+
+SCENARIOS = {
+    "stderr-pipe": stderr_pipe,
+    "slowloris": slowloris,
+    "big-headers": big_headers,
+    "shutdown": shutdown,
+    "flood": flood,
+    "amplification": amplification,
+}
+
+
+def main() -> int:
+    if len(sys.argv) < 2:
+        print(__doc__)
+        return 2
+    raise_fd_limit()
+    binary, names = sys.argv[1], sys.argv[2:] or list(SCENARIOS)
+    failed = []
+    for name in names:
+        print(f"--- {name}", flush=True)
+        try:
+            SCENARIOS[name](binary)
+        except Failed:
+            failed.append(name)
+    print("hostile clients: " + ("all passed" if not failed else f"FAILED: {', '.join(failed)}"))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
