@@ -1,5 +1,7 @@
 //! Solver benchmarks. Ids are read by tooling; keep them exact:
 //! - `plan/figure4`: one full plan of the paper's example (four candidates, verified geometry);
+//! - `plan/figure4_deadline`: the same with a deadline that is looked at as the service does
+//!   (`plan_until`, between the seeding charts and every few seeds), against `plan/figure4`;
 //! - `plan/reference_mean`: each iteration plans the next case of the reference fixture, cycling;
 //! - `dubins2d/shortest`: the `dubins_paths` crate's shortest 2D path for the horizontal projection
 //!   of the paper's example with radius `r_h`, as a side-by-side baseline from the same run;
@@ -15,7 +17,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use csc3d::deadline::Deadline;
 use csc3d::mission::{Mission, RouteOptions, Waypoint, route, table};
 use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
-use csc3d::solver::plan;
+use csc3d::solver::{plan, plan_until};
 use dubins_paths::f64::{DubinsPath, PosRot};
 use nalgebra::{Unit, Vector3};
 use serde_json::Value;
@@ -118,6 +120,8 @@ fn benches(c: &mut Criterion) {
     let figure4 = problems[0];
     let mut group = c.benchmark_group("plan");
     group.bench_function("figure4", |b| b.iter(|| plan(black_box(&figure4))));
+    let deadline = Deadline::after(std::time::Duration::from_secs(3600));
+    group.bench_function("figure4_deadline", |b| b.iter(|| plan_until(black_box(&figure4), &deadline)));
     let mut next = 0;
     group.bench_function("reference_mean", |b| {
         b.iter(|| {

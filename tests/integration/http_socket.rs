@@ -1,27 +1,39 @@
-//! The service over a real TCP socket on 127.0.0.1:0: a smoke test, hundreds of simultaneous
-//! requests, hostile bytes that must not hurt the process, and graceful shutdown.
+//! The service over a real TCP socket on 127.0.0.1:0, served by the production accept loop
+//! (`csc3d::server::serve`): a smoke test, hundreds of simultaneous requests, hostile bytes that
+//! must not hurt the process, readiness during shutdown, and graceful shutdown.
 
 use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use csc3d::api::AppConfig;
+use csc3d::server::{Outcome, ServerConfig};
 
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
-use crate::common::{app, figure4};
+use crate::common::figure4;
 
 /// Serves the app on an ephemeral port until the returned sender is dropped or fired.
-async fn serve()
--> (SocketAddr, tokio::sync::oneshot::Sender<()>, tokio::task::JoinHandle<std::io::Result<()>>) {
+async fn serve() -> (SocketAddr, tokio::sync::oneshot::Sender<()>, tokio::task::JoinHandle<Outcome>) {
+    serve_with(AppConfig::default(), ServerConfig::default()).await
+}
+
+async fn serve_with(
+    config: AppConfig,
+    server: ServerConfig,
+) -> (SocketAddr, tokio::sync::oneshot::Sender<()>, tokio::task::JoinHandle<Outcome>) {
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let addr = listener.local_addr().unwrap();
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-    let server = tokio::spawn(async move {
-        axum::serve(listener, app())
-            .with_graceful_shutdown(async move {
-                let _ = rx.await;
-            })
-            .await
+    let lifecycle = Arc::clone(&config.lifecycle);
+    let task = tokio::spawn(async move {
+        csc3d::server::serve(listener, csc3d::api::app(&config), &server, lifecycle, async move {
+            let _ = rx.await;
+        })
+        .await
     });
-    (addr, tx, server)
+    (addr, tx, task)
 }
 
 /// One HTTP/1.1 exchange with `Connection: close`; returns the status code and the body.
@@ -53,7 +65,7 @@ async fn plans_over_a_real_socket() {
     assert_eq!(status, 200, "{body}");
     assert!(body.contains("\"optimal\":\"CSC1\""), "{body}");
     stop.send(()).unwrap();
-    server.await.unwrap().unwrap();
+    assert_eq!(server.await.unwrap(), Outcome { abandoned: 0 });
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -74,7 +86,7 @@ async fn hundreds_of_simultaneous_requests_all_succeed() {
     }
     assert_eq!(ok, 300);
     stop.send(()).unwrap();
-    server.await.unwrap().unwrap();
+    assert_eq!(server.await.unwrap(), Outcome { abandoned: 0 });
 }
 
 #[tokio::test]
@@ -98,5 +110,45 @@ async fn hostile_bytes_leave_the_service_healthy() {
     let (status, _) = exchange(addr, &post(&figure4().to_string())).await;
     assert_eq!(status, 200, "still planning");
     stop.send(()).unwrap();
-    server.await.unwrap().unwrap();
+    assert_eq!(server.await.unwrap(), Outcome { abandoned: 0 });
+}
+
+/// Shutdown as a load balancer sees it: `/readyz` turns 503 at once while a request already in
+/// flight (a route of many free waypoints) still completes with 200, and serving ends with
+/// nothing abandoned.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn readiness_turns_off_at_shutdown_while_in_flight_requests_finish() {
+    let server = ServerConfig { shutdown_delay: Duration::from_millis(500), ..ServerConfig::default() };
+    let (addr, stop, task) = serve_with(AppConfig::default(), server).await;
+    assert_eq!(exchange(addr, b"GET /readyz HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n").await.0, 200);
+    let waypoints: Vec<_> = (0..40)
+        .map(|i| serde_json::json!({"position": [600.0 * f64::from(i), 300.0 * f64::from(i % 2), 0.0]}))
+        .collect();
+    let route =
+        serde_json::json!({"waypoints": waypoints, "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2}});
+    let raw = format!(
+        "POST /v1/route HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{route}",
+        route.to_string().len()
+    );
+    let in_flight = tokio::spawn(async move { exchange(addr, raw.as_bytes()).await });
+    tokio::time::sleep(Duration::from_millis(30)).await;
+    assert!(!in_flight.is_finished(), "the route should still be planning when shutdown starts");
+    stop.send(()).unwrap();
+    let signalled = Instant::now();
+    let not_ready = loop {
+        let (status, body) =
+            exchange(addr, b"GET /readyz HTTP/1.1\r\nHost: t\r\nConnection: close\r\n\r\n").await;
+        if status == 503 {
+            assert!(body.contains("/problems/shutting-down"), "{body}");
+            break signalled.elapsed();
+        }
+        assert!(
+            signalled.elapsed() < Duration::from_millis(400),
+            "/readyz still {status} after shutdown began"
+        );
+    };
+    assert!(not_ready < Duration::from_millis(100), "/readyz turned 503 after {not_ready:?}");
+    let (status, body) = in_flight.await.unwrap();
+    assert_eq!(status, 200, "the in-flight route completes: {body}");
+    assert_eq!(task.await.unwrap(), Outcome { abandoned: 0 });
 }

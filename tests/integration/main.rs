@@ -7,6 +7,7 @@ mod exports;
 mod flight_data;
 mod http_errors;
 mod http_missions;
+mod http_ops;
 mod http_plan;
 mod http_socket;
 mod readme;
