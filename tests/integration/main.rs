@@ -3,6 +3,7 @@
 
 mod cli_settings;
 mod common;
+mod docs_links;
 mod exports;
 mod flight_data;
 mod http_errors;

@@ -1,5 +1,5 @@
-//! Every `curl` example in README.md, sent to the service in process with the README's own body,
-//! prints what the README shows after it. Elisions: a `"...": "..."` member and a trailing `"..."`
+//! Every `curl` example in README.md and docs/api.md, sent to the service in process with its own
+//! body, prints what the page shows after it. Elisions: a `"...": "..."` member and a trailing `"..."`
 //! array element in JSON; a `...` line, or a line ending in `...` (a prefix), in text.
 
 use serde_json::Value;
@@ -20,9 +20,11 @@ struct Example {
 }
 
 fn examples() -> Vec<Example> {
-    let readme = include_str!("../../README.md");
-    readme
-        .split("curl -s ")
+    examples_in(include_str!("../../README.md"))
+}
+
+fn examples_in(page: &str) -> Vec<Example> {
+    page.split("curl -s ")
         .skip(1)
         .filter_map(|after| after.trim_start_matches('\'').strip_prefix("localhost:8080"))
         .map(|after| {
@@ -108,6 +110,20 @@ async fn every_readme_example_prints_what_the_readme_shows() {
     for example in &examples {
         let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
         assert_eq!(reply.status, 200, "{}: {}", example.path, reply.text);
+        match &example.shown {
+            Shown::Json(shown) => assert_subset(shown, &reply.json(), &example.path),
+            Shown::Text(shown) => assert_lines(shown, &reply.text, &example.path),
+        }
+    }
+}
+
+#[tokio::test]
+async fn every_api_doc_example_prints_what_the_page_shows() {
+    let examples = examples_in(include_str!("../../docs/api.md"));
+    assert!(!examples.is_empty(), "docs/api.md has a curl example");
+    for example in &examples {
+        let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
+        assert_eq!(reply.status, 200, "docs/api.md {}: {}", example.path, reply.text);
         match &example.shown {
             Shown::Json(shown) => assert_subset(shown, &reply.json(), &example.path),
             Shown::Text(shown) => assert_lines(shown, &reply.text, &example.path),
