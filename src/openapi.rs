@@ -33,9 +33,18 @@ pub fn base() -> utoipa::openapi::OpenApi {
 }
 
 /// The statuses any operation can answer whatever it does, added to each operation that does not
-/// document them itself: another method on the path (405), a request past the timeout (503,
-/// type `/problems/timeout`) and a bug (500). All are problem+json.
-const COMMON_RESPONSES: [(&str, &str); 3] = [
+/// document them itself: a request the HTTP parser rejects (400, 431), another method on the path
+/// (405), a request past the timeout (503, type `/problems/timeout`) and a bug (500). All are
+/// problem+json.
+const COMMON_RESPONSES: [(&str, &str); 5] = [
+    (
+        "400",
+        "The request line or a header is not HTTP (type /problems/malformed-request); the connection is closed",
+    ),
+    (
+        "431",
+        "The request head is over --max-header-bytes or has more than 100 headers (type /problems/header-too-large); the connection is closed",
+    ),
     (
         "405",
         "The path does not take this method (type /problems/method-not-allowed); the Allow header lists those it takes",

@@ -15,15 +15,19 @@
 //!   `shutdown_grace` whatever is left is dropped and counted.
 
 use std::future::Future;
+use std::io::IoSlice;
+use std::pin::Pin;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::task::{Context, Poll, ready};
 use std::time::Duration;
 
 use axum::Router;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
-use tokio::net::TcpListener;
+use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
+use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{Semaphore, watch};
 use tokio::task::JoinSet;
 
@@ -134,6 +138,7 @@ pub async fn serve(
     let mut http = http1::Builder::new();
     http.timer(TokioTimer::new())
         .header_read_timeout(config.header_timeout)
+        .max_header_size(config.max_header_bytes.max(MIN_HEADER_BYTES))
         .max_buf_size(config.max_header_bytes.max(MIN_HEADER_BYTES));
 
     let shutdown = async {
@@ -162,7 +167,8 @@ pub async fn serve(
             () = &mut shutdown => break,
         };
         let _ = stream.set_nodelay(true);
-        let connection = http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(app.clone()));
+        let io = TokioIo::new(ProblemOnParseError::new(stream));
+        let connection = http.serve_connection(io, TowerToHyperService::new(app.clone()));
         let mut closing = closing_rx.clone();
         connections.spawn(async move {
             let _slot = slot;
@@ -196,4 +202,150 @@ pub async fn serve(
         connections.abort_all();
     }
     Outcome { abandoned }
+}
+
+/// A connection whose bodiless error responses from hyper itself (a request head it cannot parse
+/// is a 400, one over the size limit a 431, a request line too long a 414: no request exists yet,
+/// so no handler answers them) are given the problem+json body every other error has.
+///
+/// hyper writes such a response as one head with `content-length: 0` and no content type and then
+/// closes the connection; every response of the service's own has a content type. So a write
+/// that is exactly such a head is replaced, whole, by the head and body of the problem.
+struct ProblemOnParseError {
+    stream: TcpStream,
+    /// The replacement being written, how much of it is out, and the length of the write it
+    /// stands for (reported once all of it is out).
+    replacing: Option<(Vec<u8>, usize, usize)>,
+}
+
+impl ProblemOnParseError {
+    fn new(stream: TcpStream) -> Self {
+        Self { stream, replacing: None }
+    }
+
+    /// Writes out the replacement; `Ready(Ok(n))` with the replaced write's length when done.
+    fn poll_replacing(&mut self, cx: &mut Context<'_>) -> Poll<std::io::Result<usize>> {
+        let Some((bytes, written, stands_for)) = &mut self.replacing else { return Poll::Ready(Ok(0)) };
+        while *written < bytes.len() {
+            let n = ready!(Pin::new(&mut self.stream).poll_write(cx, &bytes[*written..]))?;
+            if n == 0 {
+                return Poll::Ready(Err(std::io::ErrorKind::WriteZero.into()));
+            }
+            *written += n;
+        }
+        let done = *stands_for;
+        self.replacing = None;
+        Poll::Ready(Ok(done))
+    }
+}
+
+/// The problem+json response for hyper's own bodiless `head`, if it is one.
+fn problem_for_bare_head(head: &[u8]) -> Option<Vec<u8>> {
+    let text = std::str::from_utf8(head).ok()?;
+    let status: u16 = text.strip_prefix("HTTP/1.1 ")?.get(..3)?.parse().ok()?;
+    let lower = text.to_ascii_lowercase();
+    let bare = text.ends_with("\r\n\r\n")
+        && lower.contains("\r\ncontent-length: 0\r\n")
+        && !lower.contains("\r\ncontent-type:");
+    let (kind, title, detail) = match status {
+        400 => (
+            "malformed-request",
+            "The request is not HTTP",
+            "the request line or a header could not be parsed",
+        ),
+        414 => ("uri-too-long", "The request line is too long", "the request's URI is over the limit"),
+        431 => (
+            "header-too-large",
+            "The request head is too large",
+            "the request line and headers are over the limit (--max-header-bytes) or too many",
+        ),
+        _ => return None,
+    };
+    if !bare {
+        return None;
+    }
+    let body = serde_json::json!({"type": format!("/problems/{kind}"), "title": title, "status": status, "detail": detail})
+        .to_string();
+    let reason = text.lines().next()?.get(13..).unwrap_or("");
+    Some(
+        format!(
+            "HTTP/1.1 {status} {reason}\r\nconnection: close\r\ncontent-type: {}\r\ncontent-length: {}\r\n\r\n{body}",
+            crate::api::error::PROBLEM_JSON,
+            body.len()
+        )
+        .into_bytes(),
+    )
+}
+
+impl AsyncRead for ProblemOnParseError {
+    fn poll_read(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &mut ReadBuf<'_>,
+    ) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.stream).poll_read(cx, buf)
+    }
+}
+
+impl AsyncWrite for ProblemOnParseError {
+    fn poll_write(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        buf: &[u8],
+    ) -> Poll<std::io::Result<usize>> {
+        if self.replacing.is_none()
+            && let Some(problem) = problem_for_bare_head(buf)
+        {
+            self.replacing = Some((problem, 0, buf.len()));
+        }
+        if self.replacing.is_some() {
+            return self.poll_replacing(cx);
+        }
+        Pin::new(&mut self.stream).poll_write(cx, buf)
+    }
+
+    fn poll_write_vectored(
+        mut self: Pin<&mut Self>,
+        cx: &mut Context<'_>,
+        bufs: &[IoSlice<'_>],
+    ) -> Poll<std::io::Result<usize>> {
+        // A bare error head comes as one slice; anything else goes straight through.
+        if self.replacing.is_some() || (bufs.len() == 1 && problem_for_bare_head(&bufs[0]).is_some()) {
+            return self.poll_write(cx, &bufs[0]);
+        }
+        Pin::new(&mut self.stream).poll_write_vectored(cx, bufs)
+    }
+
+    fn is_write_vectored(&self) -> bool {
+        self.stream.is_write_vectored()
+    }
+
+    fn poll_flush(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.stream).poll_flush(cx)
+    }
+
+    fn poll_shutdown(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        Pin::new(&mut self.stream).poll_shutdown(cx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::problem_for_bare_head;
+
+    #[test]
+    fn only_hypers_own_bodiless_error_heads_are_replaced() {
+        let bare = b"HTTP/1.1 431 Request Header Fields Too Large\r\nconnection: close\r\ncontent-length: 0\r\ndate: x\r\n\r\n";
+        let replaced = String::from_utf8(problem_for_bare_head(bare).unwrap()).unwrap();
+        assert!(replaced.starts_with("HTTP/1.1 431 Request Header Fields Too Large\r\n"), "{replaced}");
+        assert!(replaced.contains("content-type: application/problem+json"), "{replaced}");
+        let body = replaced.split_once("\r\n\r\n").unwrap().1;
+        let problem: serde_json::Value = serde_json::from_str(body).unwrap();
+        assert_eq!(problem["status"], 431);
+        assert!(replaced.contains(&format!("content-length: {}\r\n", body.len())));
+        let ours = b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/problem+json\r\ncontent-length: 0\r\n\r\n";
+        assert!(problem_for_bare_head(ours).is_none(), "a response of the service's own is left alone");
+        assert!(problem_for_bare_head(b"HTTP/1.1 200 OK\r\ncontent-length: 0\r\n\r\n").is_none());
+        assert!(problem_for_bare_head(b"HTTP/1.1 404 Not Found\r\ncontent-length: 0\r\n\r\n").is_none());
+    }
 }

@@ -136,7 +136,7 @@ fn every_operation_documents_the_statuses_any_request_can_get() {
     let doc: Value = serde_json::from_str(&csc3d::api::openapi_json()).unwrap();
     for (path, item) in doc["paths"].as_object().unwrap() {
         for (method, operation) in item.as_object().unwrap() {
-            for status in ["405", "500", "503"] {
+            for status in ["400", "405", "431", "500", "503"] {
                 let response = &operation["responses"][status];
                 assert!(
                     response["content"]["application/problem+json"].is_object(),

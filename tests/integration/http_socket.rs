@@ -152,3 +152,31 @@ async fn readiness_turns_off_at_shutdown_while_in_flight_requests_finish() {
     assert_eq!(status, 200, "the in-flight route completes: {body}");
     assert_eq!(task.await.unwrap(), Outcome { abandoned: 0 });
 }
+
+/// What hyper answers before any request exists (a head it cannot parse, one over the size limit)
+/// is a problem like every other error, and the connection is closed.
+#[tokio::test]
+async fn the_parsers_own_errors_are_problems_too() {
+    let (addr, stop, server) = serve().await;
+    let big = format!("GET /healthz HTTP/1.1\r\nHost: t\r\nX-Big: {}\r\n\r\n", "a".repeat(40_000));
+    for (raw, status, kind) in [
+        (b"GARBAGE\r\n\r\n".to_vec(), 400_u16, "/problems/malformed-request"),
+        (big.into_bytes(), 431, "/problems/header-too-large"),
+    ] {
+        let mut stream = TcpStream::connect(addr).await.unwrap();
+        stream.write_all(&raw).await.unwrap();
+        let mut response = Vec::new();
+        stream.read_to_end(&mut response).await.unwrap();
+        let text = String::from_utf8_lossy(&response);
+        assert!(text.starts_with(&format!("HTTP/1.1 {status} ")), "{text}");
+        assert!(text.to_ascii_lowercase().contains("content-type: application/problem+json"), "{text}");
+        let body: serde_json::Value = serde_json::from_str(text.split_once("\r\n\r\n").unwrap().1).unwrap();
+        assert_eq!(
+            (body["status"].as_u64(), body["type"].as_str()),
+            (Some(u64::from(status)), Some(kind)),
+            "{text}"
+        );
+    }
+    stop.send(()).unwrap();
+    assert_eq!(server.await.unwrap(), Outcome { abandoned: 0 });
+}
