@@ -96,6 +96,19 @@ fn assert_subset(shown: &Value, actual: &Value, at: &str) {
     }
 }
 
+/// Sends each example of `page` and checks that it prints what the page shows.
+async fn check(page: &str, examples: &[Example]) {
+    for example in examples {
+        let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
+        assert_eq!(reply.status, 200, "{page} {}: {}", example.path, reply.text);
+        let at = format!("{page} {}", example.path);
+        match &example.shown {
+            Shown::Json(shown) => assert_subset(shown, &reply.json(), &at),
+            Shown::Text(shown) => assert_lines(shown, &reply.text, &at),
+        }
+    }
+}
+
 #[tokio::test]
 async fn every_readme_example_prints_what_the_readme_shows() {
     let examples = examples();
@@ -107,26 +120,12 @@ async fn every_readme_example_prints_what_the_readme_shows() {
         let expected = format!("/v1/plan?format={format}");
         assert!(paths.contains(&expected.as_str()), "README has an example of {format}: {paths:?}");
     }
-    for example in &examples {
-        let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
-        assert_eq!(reply.status, 200, "{}: {}", example.path, reply.text);
-        match &example.shown {
-            Shown::Json(shown) => assert_subset(shown, &reply.json(), &example.path),
-            Shown::Text(shown) => assert_lines(shown, &reply.text, &example.path),
-        }
-    }
+    check("README.md", &examples).await;
 }
 
 #[tokio::test]
 async fn every_api_doc_example_prints_what_the_page_shows() {
     let examples = examples_in(include_str!("../../docs/api.md"));
     assert!(!examples.is_empty(), "docs/api.md has a curl example");
-    for example in &examples {
-        let reply = send(app(), "POST", &example.path, Some("application/json"), example.body.clone()).await;
-        assert_eq!(reply.status, 200, "docs/api.md {}: {}", example.path, reply.text);
-        match &example.shown {
-            Shown::Json(shown) => assert_subset(shown, &reply.json(), &example.path),
-            Shown::Text(shown) => assert_lines(shown, &reply.text, &example.path),
-        }
-    }
+    check("docs/api.md", &examples).await;
 }
