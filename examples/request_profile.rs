@@ -2,13 +2,14 @@
 //! quoted in BENCHMARKS.md.
 //!
 //! ```text
-//! cargo run --release --example request_profile -- [plan|healthz|parse|solve|respond|respond_serde] [ITERATIONS]
+//! cargo run --release --example request_profile -- [plan|healthz|parse|solve|solve_deadline|respond|respond_serde] [ITERATIONS]
 //! valgrind --tool=callgrind target/release/examples/request_profile plan 2000
 //! ```
 //!
 //! `plan` and `healthz` go through the whole router and middleware stack (`csc3d::api::app`) with
 //! the paper's example; `parse`, `solve` and `respond` time one stage of `/v1/plan` on its own
-//! (JSON to validated input, the solver, plan to JSON body; `respond_serde` the same through
+//! (JSON to validated input, the solver (`solve_deadline`: under a deadline, as the service
+//! plans), plan to JSON body; `respond_serde` the same through
 //! serde_json, for comparison). It prints the median time
 //! per request over 15 batches.
 
@@ -54,6 +55,16 @@ fn main() {
             let problem = input().problem;
             Box::new(move || csc3d::solver::plan(std::hint::black_box(&problem)).candidates.len())
         }
+        "solve_deadline" => {
+            let problem = input().problem;
+            let deadline = csc3d::deadline::Deadline::after(std::time::Duration::from_secs(3600));
+            Box::new(move || {
+                csc3d::solver::plan_until(std::hint::black_box(&problem), &deadline)
+                    .expect("in time")
+                    .candidates
+                    .len()
+            })
+        }
         "respond" => {
             let input = input();
             let plan = csc3d::solver::plan(&input.problem);
@@ -64,7 +75,9 @@ fn main() {
             let plan = csc3d::solver::plan(&input.problem);
             Box::new(move || serde_json::to_vec(&plan_response(&input, &plan)).expect("serialises").len())
         }
-        other => panic!("unknown stage {other:?}: plan, healthz, parse, solve, respond or respond_serde"),
+        other => panic!(
+            "unknown stage {other:?}: plan, healthz, parse, solve, solve_deadline, respond or respond_serde"
+        ),
     };
 
     let batch = (iterations / 15).max(1);

@@ -37,6 +37,12 @@ impl Deadline {
         self.cancelled.store(true, Ordering::Relaxed);
     }
 
+    /// Whether the work was cancelled: one atomic load, cheap enough for every step of a loop
+    /// (reading the clock is not). The compute pool cancels the work of a request that timed out.
+    pub fn cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+
     /// Whether the work should stop.
     pub fn expired(&self) -> bool {
         self.cancelled.load(Ordering::Relaxed) || self.at.is_some_and(|at| Instant::now() >= at)

@@ -303,9 +303,11 @@ pub fn plan(problem: &Problem) -> Plan {
     plan_checked(problem, None).expect("a plan without a deadline always completes")
 }
 
-/// [`plan`], stopped at `deadline`: it is checked between the seeding charts and every few
-/// polished seeds, so a stopped plan ends within a few microseconds of work (never inside
-/// Newton's iteration, whose cost it would add to).
+/// [`plan`], stopped at `deadline`: its cancellation flag is looked at before each seed is
+/// polished, its time between the seeding charts and every [`SEEDS_PER_CLOCK_CHECK`] seeds, so a
+/// cancelled plan stops within one seed's polishing (never inside Newton's iteration, whose cost
+/// it would add to) and a timed-out one within a few more. The service's request timeout
+/// cancels, so a request's plan stops within one seed of its timeout.
 ///
 /// # Errors
 /// [`Stopped`] when the deadline passed or was cancelled before the plan was complete.
@@ -323,8 +325,11 @@ fn plan_checked(problem: &Problem, deadline: Option<&Deadline>) -> Result<Plan, 
     plan_local(problem, &local, &options, deadline)
 }
 
-/// Seeds polished between two looks at the deadline.
-const SEEDS_PER_DEADLINE_CHECK: usize = 4;
+/// Seeds polished between two looks at the deadline's clock; the cancellation flag is looked at
+/// before every seed. Measured (callgrind, `request_profile solve` against `solve_deadline`, the
+/// paper's example): the deadline costs 96 instructions of a plan's 91 K (0.1 %); reading the
+/// clock before every seed would cost 342.
+pub const SEEDS_PER_CLOCK_CHECK: usize = 16;
 
 /// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
 /// backwards, make a configuration near-collinear.
@@ -356,7 +361,13 @@ fn plan_local(
     let problem = local;
     let frame = Frame::new(problem);
     let reversed = Frame::new(&problem.reversed());
-    let check = || deadline.map_or(Ok(()), Deadline::check);
+    let check = |seed: Option<usize>| match deadline {
+        None => Ok(()),
+        Some(d) if seed.is_some_and(|i| i % SEEDS_PER_CLOCK_CHECK != SEEDS_PER_CLOCK_CHECK - 1) => {
+            if d.cancelled() { Err(Stopped) } else { Ok(()) }
+        }
+        Some(d) => d.check(),
+    };
     // The seed lists are kept per thread between plans, so planning does not allocate for them.
     let mut seeds = SEEDS.take();
     seeds.iter_mut().for_each(Vec::clear);
@@ -372,15 +383,15 @@ fn search(
     frame: &Frame,
     reversed: &Frame,
     options: &SeedOptions,
-    check: &impl Fn() -> Result<(), Stopped>,
+    check: &impl Fn(Option<usize>) -> Result<(), Stopped>,
     seeds: &mut [Vec<seed::Seed>; 4],
 ) -> Result<Plan, Stopped> {
     let tables = seed::Tables::for_options(options);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
-    check()?;
+    check(None)?;
     seed::seeds(reversed, frame, seed::Chart::ReversedCap, options, &tables, seeds);
     seed::seeds(reversed, frame, seed::Chart::ReversedLoopCap, options, &tables, seeds);
-    check()?;
+    check(None)?;
     let off_line = off_line(problem);
     seed::straight_line_seeds(frame, options, off_line <= NEAR_COLLINEAR_ANGLE.sin(), seeds);
     // Both directions along the line: the problem is symmetric under rotation about it.
@@ -389,9 +400,7 @@ fn search(
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let mut failure: [Option<VerifyError>; 4] = Default::default();
     for (i, seed) in seeds.iter().flatten().enumerate() {
-        if i % SEEDS_PER_DEADLINE_CHECK == SEEDS_PER_DEADLINE_CHECK - 1 {
-            check()?;
-        }
+        check(Some(i))?;
         let planar = collinear.then(|| {
             // Every plane through the common line carries a 2D solution (a continuum of roots);
             // the least inclined plane (b = 0 or pi) has the smallest radii, so the shortest paths.
