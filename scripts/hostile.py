@@ -8,9 +8,9 @@ Scenarios, each printing its figures and failing with what it measured:
   slowloris     1000 connections send headers a byte a second: all are cut off within the
                 header timeout (+1 s), while a normal client's plan p99 stays < 20 ms
   big-headers   2000 connections each hold 300 KB of unfinished headers: peak RSS < 200 MB
-  shutdown      SIGTERM with 1000 idle keep-alive connections, a half-sent request and plans under
-                load: /readyz is 503 within 100 ms, every plan sent completes, exit 0 within
-                grace + 1 s
+  shutdown      SIGTERM with 1000 idle keep-alive connections, a half-sent request and plans and
+                routes under load: /readyz is 503 within 100 ms (with a drain delay), every request
+                sent completes, exit 0 within delay + grace + 1 s (delay 1 s, then the default 0)
   flood         32 connections flood the most expensive valid requests: /healthz p99 < 50 ms and
                 the paper's example is still answered; with a 1 ms timeout an expensive plan is a
                 503 problem and its CPU work stops (CPU time measured)
@@ -269,7 +269,14 @@ def big_headers(binary: str) -> None:
 
 
 def shutdown(binary: str) -> None:
-    grace, delay = 3.0, 1.0
+    # With a drain delay: /readyz must be 503 at once while new connections are still served.
+    shutdown_once(binary, delay=1.0)
+    # With the default delay of 0: accepting stops at once, exit within grace + 1 s.
+    shutdown_once(binary, delay=0.0)
+
+
+def shutdown_once(binary: str, delay: float) -> None:
+    grace = 3.0
     server = Server(binary, "--shutdown-grace", str(grace), "--shutdown-delay", str(delay))
     try:
         idle = []
@@ -283,23 +290,27 @@ def shutdown(binary: str) -> None:
         results: list[str] = []
         stop = threading.Event()
 
-        def load() -> None:
-            while not stop.is_set():
-                try:
-                    status, _ = server.request("POST", "/v1/route", EXPENSIVE_ROUTE_SMALL, timeout=30)
-                    results.append(str(status))
-                except ConnectionRefusedError:
-                    results.append("refused")  # after accepting stopped: never sent
-                    time.sleep(0.05)
-                except OSError as e:
-                    results.append(f"broken: {e!r}")
+        def load(body: Any, path: str) -> Callable[[], None]:
+            def run() -> None:
+                while not stop.is_set():
+                    try:
+                        status, _ = server.request("POST", path, body, timeout=30)
+                        results.append(str(status))
+                    except ConnectionRefusedError:
+                        results.append("refused")  # after accepting stopped: never sent
+                        time.sleep(0.05)
+                    except OSError as e:
+                        results.append(f"broken: {e!r}")
 
-        threads = background(load, 8)
+            return run
+
+        # Plans, and routes of 12 legs (about 100 ms each) so that some are in flight at SIGTERM.
+        threads = background(load(FIGURE4, "/v1/plan"), 4) + background(load(EXPENSIVE_ROUTE_SMALL, "/v1/route"), 4)
         time.sleep(1)
         signalled = time.time()
         server.process.send_signal(signal.SIGTERM)
         first_503 = None
-        while time.time() - signalled < delay:
+        while delay > 0 and time.time() - signalled < delay:
             try:
                 if server.get("/readyz")[0] == 503:
                     first_503 = time.time() - signalled
@@ -314,13 +325,15 @@ def shutdown(binary: str) -> None:
             t.join(timeout=30)
         completed = results.count("200")
         broken = [r for r in results if r not in ("200", "refused")]
-        check(first_503 is not None and first_503 < 0.1, f"/readyz is 503 {1000 * (first_503 or -1):.0f} ms after SIGTERM (< 100 ms)")
+        print(f"    (--shutdown-delay {delay}, --shutdown-grace {grace})")
+        if delay > 0:
+            check(first_503 is not None and first_503 < 0.1, f"/readyz is 503 {1000 * (first_503 or -1):.0f} ms after SIGTERM (< 100 ms)")
         check(code == 0, f"exit code after SIGTERM: {code}")
         check(
             exited <= delay + grace + 1,
             f"exited {exited:.2f} s after SIGTERM with 1000 idle connections and a half-sent request (delay {delay} + grace {grace} + 1 s)",
         )
-        check(completed > 0 and not broken, f"plans under load: {completed} completed, {len(broken)} broken {broken[:3]}")
+        check(completed > 0 and not broken, f"plans and routes under load: {completed} completed, {len(broken)} broken {broken[:3]}")
         half.close()
     finally:
         server.stop()
