@@ -32,7 +32,7 @@ pub struct ProblemKind(pub &'static str);
 #[derive(Debug, Clone, Hash, PartialEq, Eq, EncodeLabelSet)]
 struct RequestLabels {
     route: &'static str,
-    method: String,
+    method: &'static str,
     status: u16,
 }
 
@@ -196,7 +196,7 @@ impl Metrics {
 /// error responses by problem type.
 pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next) -> Response {
     let route = route_label(req.extensions().get::<MatchedPath>().map(MatchedPath::as_str));
-    let method = req.method().as_str().to_owned();
+    let method = method_label(req.method());
     let started = Instant::now();
     let response = next.run(req).await;
     let status = response.status().as_u16();
@@ -206,6 +206,24 @@ pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next
         metrics.problems.get_or_create(&ProblemLabels { problem }).inc();
     }
     response
+}
+
+/// The label of a method: the standard ones by name, any other (a client can invent methods) as
+/// `other`, so the set is closed.
+fn method_label(method: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    const KNOWN: [(Method, &str); 9] = [
+        (Method::GET, "GET"),
+        (Method::POST, "POST"),
+        (Method::HEAD, "HEAD"),
+        (Method::PUT, "PUT"),
+        (Method::DELETE, "DELETE"),
+        (Method::PATCH, "PATCH"),
+        (Method::OPTIONS, "OPTIONS"),
+        (Method::CONNECT, "CONNECT"),
+        (Method::TRACE, "TRACE"),
+    ];
+    KNOWN.iter().find(|(m, _)| m == method).map_or("other", |(_, name)| name)
 }
 
 /// The label of a matched route: one of the service's own, so the set is closed.

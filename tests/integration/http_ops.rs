@@ -31,6 +31,7 @@ async fn metrics_count_requests_by_route_and_status_plans_and_problems() {
         422
     );
     assert_eq!(send(app.clone(), "GET", "/no/such/path", None, "").await.status, 404);
+    assert_eq!(send(app.clone(), "FROBNICATE", "/v1/plan", None, "").await.status, 405);
     let r = send(app.clone(), "GET", "/metrics", None, "").await;
     assert_eq!(r.status, 200);
     assert_eq!(r.content_type(), "application/openmetrics-text; version=1.0.0; charset=utf-8");
@@ -44,12 +45,14 @@ async fn metrics_count_requests_by_route_and_status_plans_and_problems() {
         ("csc3d_problems_total", r#"problem="infeasible-distance""#, 1.0),
         ("csc3d_problems_total", r#"problem="not-found""#, 1.0),
         ("csc3d_http_requests_in_flight", "", 1.0),
+        ("csc3d_http_requests_total", r#"route="/v1/plan",method="other",status="405""#, 1.0),
     ];
     for (name, labels, want) in expect {
         assert_eq!(sample(text, name, labels), want, "{name}{{{labels}}} in:\n{text}");
     }
     assert!(text.ends_with("# EOF\n"), "OpenMetrics ends with # EOF");
     assert!(!text.contains("/no/such/path"), "raw paths never become labels");
+    assert!(!text.contains("FROBNICATE"), "invented methods never become labels");
 }
 
 #[tokio::test]
