@@ -17,9 +17,10 @@
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
 //! - [`openapi`]: the fixed parts of the OpenAPI document; the rest comes from the routes.
 //!
-//! Data flows one way: request -> DTO -> [`api::validate::PlanInput`] -> [`solver::plan`] ->
-//! [`solver::Plan`] -> response DTO; for missions, request -> DTO -> [`mission::Mission`] ->
-//! [`compute::ComputePool`] running [`mission::route`] or [`mission::table`] -> response DTO.
+//! Data flows one way: request -> DTO -> [`compute::ComputePool`] (the plan lane) running
+//! [`api::validate::PlanInput`] -> [`solver::plan_until`] -> [`solver::Plan`] -> response bytes;
+//! for missions, request -> DTO -> [`mission::Mission`] -> the pool's mission lane running
+//! [`mission::route`] or [`mission::table`] -> response bytes.
 
 pub mod api;
 pub mod compute;

@@ -1,8 +1,9 @@
 //! The HTTP layer: routes, middleware, and the mapping of every failure to problem+json.
 //!
-//! Thin by design: a handler turns the JSON body into a validated [`validate::PlanInput`], calls the
-//! solver, and turns its [`crate::solver::Plan`] into a response DTO. Nothing here knows about root
-//! finding, and the solver knows nothing about HTTP.
+//! Thin by design: a handler parses the JSON body and hands the rest of its work ([`plan_body`],
+//! [`route_body`], [`table_body`]: validation, the solve under the request's deadline, the
+//! response's bytes) to a lane of the compute pool. Nothing here knows about root finding, and the
+//! solver knows nothing about HTTP.
 
 pub mod dto;
 pub mod error;
