@@ -53,7 +53,7 @@ const COMMON_RESPONSES: [(&str, &str); 5] = [
     ("503", "The request did not complete within the configured timeout (type /problems/timeout)"),
 ];
 
-/// Adds [`COMMON_RESPONSES`] to every operation of `doc`.
+/// Adds the common responses (400, 405, 431, 500, 503) to every operation of `doc`.
 pub fn add_common_responses(doc: &mut utoipa::openapi::OpenApi) {
     use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
     for item in doc.paths.paths.values_mut() {
