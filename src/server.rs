@@ -39,6 +39,10 @@ pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
 pub const DEFAULT_MAX_HEADER_BYTES: usize = 32 * 1024;
 /// Smallest `max_header_bytes` hyper accepts.
 pub const MIN_HEADER_BYTES: usize = 8192;
+/// How long a connection that has sent nothing yet is kept once shutdown starts, for a request
+/// already on its way.
+const FIRST_REQUEST_GRACE: Duration = Duration::from_millis(500);
+
 /// Default time in-flight requests get to finish after shutdown starts.
 pub const DEFAULT_SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
 
@@ -166,23 +170,15 @@ pub async fn serve(
             },
             () = &mut shutdown => break,
         };
-        let _ = stream.set_nodelay(true);
-        let io = TokioIo::new(ProblemOnParseError::new(stream));
-        let connection = http.serve_connection(io, TowerToHyperService::new(app.clone()));
-        let mut closing = closing_rx.clone();
-        connections.spawn(async move {
-            let _slot = slot;
-            tokio::pin!(connection);
-            tokio::select! {
-                _ = connection.as_mut() => return,
-                _ = closing.wait_for(|&c| c) => {}
-            }
-            // Closes the connection once idle; a request in flight finishes first.
-            connection.as_mut().graceful_shutdown();
-            let _ = connection.await;
-        });
+        spawn_connection(&mut connections, &http, stream, &app, closing_rx.clone(), Some(slot));
         // Reap finished connections so that the set does not grow with the process's age.
         while connections.try_join_next().is_some() {}
+    }
+    // Connections the kernel completed before accepting stopped are served too: closing the
+    // listener would reset them, and their clients may have sent a request already. (Past the
+    // cap: the accept queue is bounded by the listen backlog.)
+    while let Ok(Ok((stream, _))) = tokio::time::timeout(Duration::ZERO, listener.accept()).await {
+        spawn_connection(&mut connections, &http, stream, &app, closing_rx.clone(), None);
     }
     drop(listener);
     let _ = closing.send(true);
@@ -204,6 +200,42 @@ pub async fn serve(
     Outcome { abandoned }
 }
 
+/// Serves one connection until it ends or, once `closing` turns true, until its request in flight
+/// (if any) is answered; `slot` is its place under the connection cap.
+fn spawn_connection(
+    connections: &mut JoinSet<()>,
+    http: &http1::Builder,
+    stream: TcpStream,
+    app: &Router,
+    mut closing: watch::Receiver<bool>,
+    slot: Option<tokio::sync::OwnedSemaphorePermit>,
+) {
+    let _ = stream.set_nodelay(true);
+    let io = ProblemOnParseError::new(stream);
+    let heard = Arc::clone(&io.heard);
+    let connection = http.serve_connection(TokioIo::new(io), TowerToHyperService::new(app.clone()));
+    connections.spawn(async move {
+        let _slot = slot;
+        tokio::pin!(connection);
+        tokio::select! {
+            _ = connection.as_mut() => return,
+            _ = closing.wait_for(|&c| c) => {}
+        }
+        // hyper closes a connection that has read nothing yet at once on graceful shutdown; one
+        // accepted in the last instant may have its request on the way, so it gets a moment.
+        let mut waited = Duration::ZERO;
+        while !heard.load(Ordering::Relaxed) && waited < FIRST_REQUEST_GRACE {
+            tokio::select! {
+                _ = connection.as_mut() => return,
+                () = tokio::time::sleep(Duration::from_millis(10)) => waited += Duration::from_millis(10),
+            }
+        }
+        // Closes the connection once idle; a request in flight finishes first.
+        connection.as_mut().graceful_shutdown();
+        let _ = connection.await;
+    });
+}
+
 /// A connection whose bodiless error responses from hyper itself (a request head it cannot parse
 /// is a 400, one over the size limit a 431, a request line too long a 414: no request exists yet,
 /// so no handler answers them) are given the problem+json body every other error has.
@@ -213,6 +245,8 @@ pub async fn serve(
 /// that is exactly such a head is replaced, whole, by the head and body of the problem.
 struct ProblemOnParseError {
     stream: TcpStream,
+    /// Whether the client has sent anything yet.
+    heard: Arc<AtomicBool>,
     /// The replacement being written, how much of it is out, and the length of the write it
     /// stands for (reported once all of it is out).
     replacing: Option<(Vec<u8>, usize, usize)>,
@@ -220,7 +254,7 @@ struct ProblemOnParseError {
 
 impl ProblemOnParseError {
     fn new(stream: TcpStream) -> Self {
-        Self { stream, replacing: None }
+        Self { stream, heard: Arc::new(AtomicBool::new(false)), replacing: None }
     }
 
     /// Writes out the replacement; `Ready(Ok(n))` with the replaced write's length when done.
