@@ -11,8 +11,10 @@
 //! - a head larger than `max_header_bytes` is a 431 and the connection is closed;
 //! - on shutdown, [`Lifecycle::ready`] turns false at once (`/readyz` answers 503), new
 //!   connections are still accepted for `shutdown_delay` so that load balancers see the replica
-//!   leave, then accepting stops, idle connections close, in-flight requests finish, and after
-//!   `shutdown_grace` whatever is left is dropped and counted.
+//!   leave, then accepting stops (the connections already in the kernel's accept queue are still
+//!   taken and served: closing the listener would reset them), idle connections close (one that
+//!   has sent nothing yet gets half a second for its request), in-flight requests finish, and
+//!   after `shutdown_grace` whatever is left is dropped and counted.
 
 use std::future::Future;
 use std::io::IoSlice;
