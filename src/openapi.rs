@@ -53,12 +53,24 @@ const COMMON_RESPONSES: [(&str, &str); 5] = [
     ("503", "The request did not complete within the configured timeout (type /problems/timeout)"),
 ];
 
-/// Adds the common responses (400, 405, 431, 500, 503) to every operation of `doc`.
+/// What every operation that takes a JSON body can answer about the body itself, before its
+/// content is looked at (the extractor's checks, `src/api/extract.rs`).
+const BODY_RESPONSES: [(&str, &str); 2] = [
+    (
+        "413",
+        "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing",
+    ),
+    ("415", "The content type is not JSON, or names a charset other than UTF-8"),
+];
+
+/// Adds the common responses (400, 405, 431, 500, 503) to every operation of `doc`, and 413 and
+/// 415 to every operation with a request body.
 pub fn add_common_responses(doc: &mut utoipa::openapi::OpenApi) {
     use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
     for item in doc.paths.paths.values_mut() {
         for operation in [&mut item.get, &mut item.post].into_iter().flatten() {
-            for (status, description) in COMMON_RESPONSES {
+            let body = if operation.request_body.is_some() { &BODY_RESPONSES[..] } else { &[] };
+            for &(status, description) in COMMON_RESPONSES.iter().chain(body) {
                 operation.responses.responses.entry(status.to_owned()).or_insert_with(|| {
                     let content =
                         ContentBuilder::new().schema(Some(Ref::from_schema_name("ProblemDetails"))).build();

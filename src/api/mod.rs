@@ -352,8 +352,6 @@ async fn drop_unusable_request_id(mut req: Request, next: Next) -> Response {
             (String = "text/csv"),
         )),
         (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout (the solve is stopped), or the plan queue is full (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
@@ -416,8 +414,6 @@ pub fn plan_body(
             (String = "text/csv"),
         )),
         (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
@@ -479,8 +475,6 @@ pub fn route_body(
     responses(
         (status = 200, description = "The n x n tables of optimal lengths and types", body = TableResponse),
         (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 413, description = "The body, or the Content-Length it declares, is over the configured limit (default 1 MiB); a declared length over it is refused before the body is read, so a client that sent Expect: 100-continue uploads nothing", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 415, description = "The content type is not JSON, or names a charset other than UTF-8", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 422, description = "Well-formed JSON but an invalid request: no poses, more than --max-table-cells cells (pointer /poses), or a bad field", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
