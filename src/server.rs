@@ -25,6 +25,8 @@ use std::task::{Context, Poll, ready};
 use std::time::Duration;
 
 use axum::Router;
+
+use crate::api::error::ApiError;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
@@ -278,34 +280,22 @@ impl ProblemOnParseError {
 /// The problem+json response for hyper's own bodiless `head`, if it is one.
 fn problem_for_bare_head(head: &[u8]) -> Option<Vec<u8>> {
     let text = std::str::from_utf8(head).ok()?;
-    let status: u16 = text.strip_prefix("HTTP/1.1 ")?.get(..3)?.parse().ok()?;
+    let status =
+        axum::http::StatusCode::from_bytes(text.strip_prefix("HTTP/1.1 ")?.get(..3)?.as_bytes()).ok()?;
     let lower = text.to_ascii_lowercase();
     let bare = text.ends_with("\r\n\r\n")
         && lower.contains("\r\ncontent-length: 0\r\n")
         && !lower.contains("\r\ncontent-type:");
-    let (kind, title, detail) = match status {
-        400 => (
-            "malformed-request",
-            "The request is not HTTP",
-            "the request line or a header could not be parsed",
-        ),
-        414 => ("uri-too-long", "The request line is too long", "the request's URI is over the limit"),
-        431 => (
-            "header-too-large",
-            "The request head is too large",
-            "the request line and headers are over the limit (--max-header-bytes) or too many",
-        ),
-        _ => return None,
-    };
-    if !bare {
+    if !bare || !ApiError::is_head_rejection(status) {
         return None;
     }
-    let body = serde_json::json!({"type": format!("/problems/{kind}"), "title": title, "status": status, "detail": detail})
-        .to_string();
+    let body =
+        serde_json::to_string(&ApiError::HeadRejected(status).problem()).expect("a problem serialises");
     let reason = text.lines().next()?.get(13..).unwrap_or("");
     Some(
         format!(
-            "HTTP/1.1 {status} {reason}\r\nconnection: close\r\ncontent-type: {}\r\ncontent-length: {}\r\n\r\n{body}",
+            "HTTP/1.1 {} {reason}\r\nconnection: close\r\ncontent-type: {}\r\ncontent-length: {}\r\n\r\n{body}",
+            status.as_u16(),
             crate::api::error::PROBLEM_JSON,
             body.len()
         )
