@@ -3,6 +3,9 @@
 //! - `plan/figure4_deadline`: the same with a deadline that is looked at as the service does
 //!   (`plan_until`, between the seeding charts and every few seeds), against `plan/figure4`;
 //! - `plan/reference_mean`: each iteration plans the next case of the reference fixture, cycling;
+//! - `plan/near_collinear_mean`, `plan/uturn_mean`: the same over [`FAMILY_CASES`] generated cases
+//!   of the `nearcoll` and `uturn` families of `examples/support/families.rs` (seed 42, the
+//!   `seeding_stress` example's first cases), the solver's two most expensive kinds of problem;
 //! - `dubins2d/shortest`: the `dubins_paths` crate's shortest 2D path for the horizontal projection
 //!   of the paper's example with radius `r_h`, as a side-by-side baseline from the same run;
 //! - `table/30`: a 30-pose table (870 plans) on rayon's global pool (every core);
@@ -10,6 +13,9 @@
 //!
 //! The mission benches print their plan counts once, so that BENCHMARKS.md can state each as a
 //! ratio to `plan/reference_mean` x its plan count from the same run.
+
+#[path = "../examples/support/families.rs"]
+mod families;
 
 use std::hint::black_box;
 
@@ -115,6 +121,31 @@ fn mission_benches(c: &mut Criterion) {
     });
 }
 
+/// Cases per generated family bench.
+const FAMILY_CASES: usize = 100;
+
+/// The first [`FAMILY_CASES`] cases of `family`, as `seeding_stress` draws them.
+fn family_problems(family: &str) -> Vec<Problem> {
+    let mut rng = families::Rng(42);
+    (0..FAMILY_CASES).map(|_| families::case(family, &mut rng).expect("a known family")).collect()
+}
+
+/// Benches `plan` cycling through `problems`, one plan per iteration.
+fn bench_cycle(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: &str,
+    problems: &[Problem],
+) {
+    let mut next = 0;
+    group.bench_function(id, |b| {
+        b.iter(|| {
+            let p = &problems[next];
+            next = (next + 1) % problems.len();
+            plan(black_box(p))
+        })
+    });
+}
+
 fn benches(c: &mut Criterion) {
     let problems = reference_problems();
     let figure4 = problems[0];
@@ -122,14 +153,9 @@ fn benches(c: &mut Criterion) {
     group.bench_function("figure4", |b| b.iter(|| plan(black_box(&figure4))));
     let deadline = Deadline::after(std::time::Duration::from_secs(3600));
     group.bench_function("figure4_deadline", |b| b.iter(|| plan_until(black_box(&figure4), &deadline)));
-    let mut next = 0;
-    group.bench_function("reference_mean", |b| {
-        b.iter(|| {
-            let p = &problems[next];
-            next = (next + 1) % problems.len();
-            plan(black_box(p))
-        })
-    });
+    bench_cycle(&mut group, "reference_mean", &problems);
+    bench_cycle(&mut group, "near_collinear_mean", &family_problems("nearcoll"));
+    bench_cycle(&mut group, "uturn_mean", &family_problems("uturn"));
     group.finish();
 
     let r_h = figure4.vehicle().horizontal_radius();

@@ -68,12 +68,14 @@ fn main() {
         "respond" => {
             let input = input();
             let plan = csc3d::solver::plan(&input.problem);
-            Box::new(move || plan_response(&input, &plan).to_json().len())
+            Box::new(move || plan_response(&input, &plan, None).to_json().len())
         }
         "respond_serde" => {
             let input = input();
             let plan = csc3d::solver::plan(&input.problem);
-            Box::new(move || serde_json::to_vec(&plan_response(&input, &plan)).expect("serialises").len())
+            Box::new(move || {
+                serde_json::to_vec(&plan_response(&input, &plan, None)).expect("serialises").len()
+            })
         }
         other => panic!(
             "unknown stage {other:?}: plan, healthz, parse, solve, solve_deadline, respond or respond_serde"

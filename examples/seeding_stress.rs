@@ -1,108 +1,112 @@
-//! Seeding stress test: the service's search against a 16x denser one, over adversarial families.
+//! Seeding stress test: the service's search against a 16x denser one, over adversarial families,
+//! and the service's plan time on each family against the paper's example timed in the same run.
 //!
 //! ```text
-//! cargo run --release --example seeding_stress -- FAMILY [CASES]
+//! cargo run --release --example seeding_stress -- FAMILY|all [CASES]
 //! ```
 //!
-//! Families: `random`, `close` (4.0001-4.3 r_v), `uturn` (both directions near straight away from
-//! the other end), `uturn1` / `uturn2` (start / goal only), `reversed` (v2 = -v1), `vertical`
-//! (vertical start), `planar` (horizontal), `vplane` (a vertical plane), `straight` (nearly the
-//! straight-line configuration), `nearvert`, `nearcoll` (both within about a degree of the line,
-//! either way). For every case and type it reports where the dense search found a type the
-//! default did not, or a root more than 1e-6 m shorter. The figures quoted in the solver's docs
-//! and in BENCHMARKS.md come from this tool (500 cases per family, seed 42). Near-collinear
-//! problems are themselves planned at the reference density; compare those with
-//! `DENSE_SCALE=2`.
+//! Families (see `support/families.rs`): `random`, `close`, `uturn`, `uturn1`, `uturn2`,
+//! `reversed`, `vertical`, `planar`, `vplane`, `straight`, `nearvert`, `nearcoll`; `all` runs
+//! every one. For every case and type it reports where the dense search found a type the default
+//! did not, or a root more than 1e-6 m shorter. Each case's plan time is the fastest of
+//! [`TIMINGS`] runs; the family's mean, 99th percentile and slowest case are printed in
+//! microseconds and as multiples of the paper's example (fastest of 200 runs, timed before each
+//! family). The figures quoted in the solver's docs and in BENCHMARKS.md come from this tool (500
+//! cases per family, seed 42). Near-collinear problems are themselves planned at a high density;
+//! compare those with `DENSE_SCALE=2`. `TIME_ONLY=1` skips the dense search (for profiling).
 
-use std::f64::consts::TAU;
+#[path = "support/families.rs"]
+mod families;
+
 use std::time::{Duration, Instant};
 
 use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use csc3d::solver::{SeedOptions, plan, plan_with};
+use families::{FAMILIES, Rng, case};
 use nalgebra::Vector3;
 
-/// SplitMix64, as in the tests.
-struct Rng(u64);
+/// Timings per case; the fastest counts (the others carry interrupts and cache misses).
+const TIMINGS: usize = 5;
 
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
+fn fastest(runs: usize, mut f: impl FnMut()) -> Duration {
+    (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .min()
+        .unwrap_or_default()
+}
 
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
+/// The paper's example (the first reference case).
+fn figure4() -> Problem {
+    let vehicle = Vehicle::from_performance(15.0, 1.2002, STANDARD_GRAVITY).expect("valid vehicle");
+    let start = Pose::new(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3, 1.0, 0.2)).expect("valid pose");
+    let goal = Pose::new(Vector3::new(300.0, 400.0, 500.0), Vector3::new(0.827, -0.3678, 0.4252))
+        .expect("valid pose");
+    Problem::new(start, goal, vehicle).expect("valid problem")
+}
 
-    fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
-            let n = v.norm();
-            if n > 0.1 && n <= 1.0 {
-                return v / n;
+/// What one family's run found: (lost, longer, slowest case / figure 4).
+fn run(family: &str, cases: usize, dense: Option<&SeedOptions>) -> (usize, usize, f64) {
+    let reference_problem = figure4();
+    let baseline = fastest(200, || {
+        std::hint::black_box(plan(std::hint::black_box(&reference_problem)));
+    });
+    let mut rng = Rng(42);
+    let (mut lost, mut longer, mut compared) = (0, 0, 0);
+    let mut times: Vec<(Duration, usize)> = Vec::with_capacity(cases);
+    for i in 0..cases {
+        let Some(p) = case(family, &mut rng) else {
+            eprintln!("unknown family `{family}`");
+            std::process::exit(2);
+        };
+        let ours = plan(&p);
+        let time = fastest(TIMINGS, || {
+            std::hint::black_box(plan(std::hint::black_box(&p)));
+        });
+        times.push((time, i));
+        let Some(dense) = dense else { continue };
+        let reference = plan_with(&p, dense);
+        for k in 0..4 {
+            compared += 1;
+            let (a, b) = (ours.candidates[k].path(), reference.candidates[k].path());
+            match (a.map(|p| p.length), b.map(|p| p.length)) {
+                (None, Some(b)) => {
+                    lost += 1;
+                    println!("{family} case {i} CSC{}: default none, dense {b}", k + 1);
+                }
+                (Some(a), Some(b)) if a > b + 1e-6 => {
+                    longer += 1;
+                    println!("{family} case {i} CSC{}: default {a}, dense {b} ({:.3e} m)", k + 1, a - b);
+                }
+                _ => {}
             }
         }
     }
-
-    fn sign(&mut self) -> f64 {
-        if self.next_f64() < 0.5 { 1.0 } else { -1.0 }
-    }
-}
-
-/// One case of `family`, or `None` for an unknown family.
-fn case(family: &str, rng: &mut Rng) -> Option<Problem> {
-    let vehicle =
-        Vehicle::from_performance(rng.range(10.0, 40.0), rng.range(1.1, 3.0), STANDARD_GRAVITY).ok()?;
-    let rv = vehicle.vertical_radius();
-    let ratio = if family == "close" { rng.range(4.0001, 4.3) } else { rng.range(4.05, 12.0) };
-    let x0 = Vector3::new(rng.range(-1e3, 1e3), rng.range(-1e3, 1e3), rng.range(-1e3, 1e3));
-    let mut dhat = rng.unit();
-    let horizontal = |a: f64| Vector3::new(a.cos(), a.sin(), 0.0);
-    let in_xz = |a: f64| Vector3::new(a.cos(), 0.0, a.sin());
-    let near =
-        |rng: &mut Rng, v: Vector3<f64>, spread: f64| (v + rng.unit() * rng.range(0.0, spread)).normalize();
-    let (v1, v2) = match family {
-        "random" | "close" => (rng.unit(), rng.unit()),
-        "uturn" => (near(rng, -dhat, 0.3), near(rng, -dhat, 0.3)),
-        "uturn1" => (near(rng, -dhat, 0.05), rng.unit()),
-        "uturn2" => (rng.unit(), near(rng, -dhat, 0.05)),
-        "reversed" => {
-            let v = rng.unit();
-            (v, -v)
-        }
-        "vertical" => (Vector3::z() * rng.sign(), rng.unit()),
-        "planar" => {
-            dhat = horizontal(rng.range(0.0, TAU));
-            (horizontal(rng.range(0.0, TAU)), horizontal(rng.range(0.0, TAU)))
-        }
-        "vplane" => {
-            dhat = in_xz(rng.range(0.0, TAU));
-            (in_xz(rng.range(0.0, TAU)), in_xz(rng.range(0.0, TAU)))
-        }
-        "straight" => (near(rng, dhat, 1e-3), near(rng, dhat, 1e-3)),
-        "nearvert" => {
-            let z = Vector3::z() * rng.sign();
-            (near(rng, z, 0.02), near(rng, -z, 0.02))
-        }
-        "nearcoll" => {
-            let (s1, s2) = (rng.sign(), rng.sign());
-            (near(rng, dhat * s1, 0.02), near(rng, dhat * s2, 0.02))
-        }
-        _ => return None,
-    };
-    let start = Pose::new(x0, v1).ok()?;
-    let goal = Pose::new(x0 + dhat * ratio * rv, v2).ok()?;
-    Problem::new(start, goal, vehicle).ok()
+    times.sort();
+    let us = |d: Duration| d.as_secs_f64() * 1e6;
+    let base = us(baseline);
+    let mean = times.iter().map(|t| us(t.0)).sum::<f64>() / times.len().max(1) as f64;
+    let p99 = times.get((times.len() * 99).div_ceil(100).saturating_sub(1)).map_or(0.0, |t| us(t.0));
+    let (max, slowest) = times.last().map_or((0.0, 0), |t| (us(t.0), t.1));
+    println!(
+        "{family}: {compared} type-cases, {lost} lost, {longer} longer than the dense search; \
+         plan mean {mean:.1} us ({:.1}x figure4), p99 {p99:.1} us ({:.1}x), max {max:.1} us ({:.1}x, case {slowest}); \
+         figure4 {base:.2} us",
+        mean / base,
+        p99 / base,
+        max / base,
+    );
+    (lost, longer, max / base)
 }
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let family = args.next().unwrap_or_else(|| "random".into());
     let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(300);
-    // DENSE_SCALE=2 doubles the reference again (near-collinear problems already use 96 x 128).
+    // DENSE_SCALE=2 doubles the reference again.
     let scale: usize = std::env::var("DENSE_SCALE").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
     let dense = SeedOptions {
         polar_rows: 96 * scale,
@@ -113,36 +117,11 @@ fn main() {
         max_merit: 1.0,
         max_seeds_per_type: 40,
     };
-    let mut rng = Rng(42);
-    let (mut lost, mut longer, mut compared) = (0, 0, 0);
-    let mut elapsed = Duration::ZERO;
-    for i in 0..cases {
-        let Some(p) = case(&family, &mut rng) else {
-            eprintln!("unknown family `{family}`");
-            std::process::exit(2);
-        };
-        let t = Instant::now();
-        let ours = plan(&p);
-        elapsed += t.elapsed();
-        let reference = plan_with(&p, &dense);
-        for k in 0..4 {
-            compared += 1;
-            let (a, b) = (ours.candidates[k].path(), reference.candidates[k].path());
-            match (a.map(|p| p.length), b.map(|p| p.length)) {
-                (None, Some(b)) => {
-                    lost += 1;
-                    println!("case {i} CSC{}: default none, dense {b}", k + 1);
-                }
-                (Some(a), Some(b)) if a > b + 1e-6 => {
-                    longer += 1;
-                    println!("case {i} CSC{}: default {a}, dense {b} ({:.3e} m)", k + 1, a - b);
-                }
-                _ => {}
-            }
-        }
+    let families: Vec<&str> = if family == "all" { FAMILIES.to_vec() } else { vec![family.as_str()] };
+    let (mut lost, mut longer, mut worst) = (0, 0, 0.0f64);
+    for family in families {
+        let (l, g, w) = run(family, cases, (std::env::var_os("TIME_ONLY").is_none()).then_some(&dense));
+        (lost, longer, worst) = (lost + l, longer + g, worst.max(w));
     }
-    println!(
-        "{family}: {compared} type-cases, {lost} lost, {longer} longer than the dense search; {:?} per plan",
-        elapsed / cases.max(1) as u32
-    );
+    println!("total: {lost} lost, {longer} longer; slowest case {worst:.1}x figure4");
 }

@@ -159,6 +159,13 @@ pub struct PlanRequest {
     #[serde(default)]
     #[schema(exclusive_minimum = 0.0, example = 5.0)]
     pub chord_tolerance: Option<f64>,
+    /// If true, each found candidate also carries `roots`: every distinct verified path of its type
+    /// that the search found, shortest first (the first is the candidate's own path). One pose
+    /// pair can have several tangent lines of one type; a client choosing among them by its own
+    /// criteria (climb angle, clearance) wants them all. Default false.
+    #[serde(default)]
+    #[schema(default = false)]
+    pub all_roots: bool,
 }
 
 /// A WGS-84 point: the origin of the local east-north-up frame. `up` is the ellipsoid's normal at
@@ -349,6 +356,9 @@ pub struct CandidateDto {
     /// Addition to the v1 contract: what the independent geometric check measured.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verification: Option<VerificationDto>,
+    /// Only with `all_roots`: every distinct verified path of this type, shortest first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roots: Option<Vec<RootDto>>,
     /// Only when not found: why, for humans.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
@@ -423,6 +433,34 @@ pub struct FoundCandidate {
     pub samples: Option<Vec<SampleDto>>,
     /// What the independent geometric check measured.
     pub verification: VerificationDto,
+    /// Only with `all_roots`: every distinct verified path of this type, shortest first; the
+    /// first is this candidate's own path.
+    pub roots: Option<Vec<RootDto>>,
+}
+
+/// One root of a type's closure equations (with `all_roots`): a verified path of that type, with
+/// the same geometry, flight data and verification as a candidate's.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(as = Root)]
+pub struct RootDto {
+    /// Total length, metres: the three pieces added up.
+    pub length: f64,
+    /// The lowest and highest climb angle along the path, exact.
+    pub climb_angle: ClimbRangeDto,
+    /// Only with a known airspeed: time to fly the path, seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub within_limits: Option<bool>,
+    /// The initial arc, from the start pose to `P1`.
+    pub initial_turn: ArcDto,
+    /// The straight segment `P1 -> P2`.
+    pub straight: StraightDto,
+    /// The final arc, from `P2` to the goal pose.
+    pub final_turn: ArcDto,
+    /// What the independent geometric check measured.
+    pub verification: VerificationDto,
 }
 
 /// A candidate type without a path, and why.
@@ -459,6 +497,7 @@ impl CandidateDto {
             final_turn: None,
             samples: None,
             verification: None,
+            roots: None,
             reason: None,
         }
     }

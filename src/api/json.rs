@@ -88,6 +88,10 @@ impl PlanResponse {
     /// The JSON text of this response: the same bytes as `serde_json::to_vec(self)`, written
     /// without serde's per-key escaping.
     pub fn to_json(&self) -> Vec<u8> {
+        // `all_roots` responses are rare and several times larger: serde writes them.
+        if self.candidates.iter().any(|c| c.roots.is_some()) {
+            return serde_json::to_vec(self).expect("a response serialises");
+        }
         let samples: usize = self.candidates.iter().filter_map(|c| c.samples.as_ref().map(Vec::len)).sum();
         let mut out = Out::with_capacity(6 * 1024 + samples * 200);
         out.raw("{\"optimal\":");
@@ -312,6 +316,7 @@ mod tests {
                 radius_error: 2.842170943040401e-14,
                 length_error: 1.1368683772161603e-13,
             }),
+            roots: None,
             reason: None,
         }
     }

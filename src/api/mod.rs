@@ -381,14 +381,20 @@ pub fn plan_body(
 ) -> Result<Vec<u8>, ApiError> {
     let input = PlanInput::try_from(req)?;
     let started = std::time::Instant::now();
-    let plan = crate::solver::plan_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?;
+    let (plan, roots) = if input.all_roots {
+        let (plan, roots) =
+            crate::solver::plan_with_roots_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?;
+        (plan, Some(roots))
+    } else {
+        (crate::solver::plan_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?, None)
+    };
     metrics.observe_plan(&plan, started.elapsed());
     if let Some(step) = input.sample_step {
         check_sample_count(&plan, step, limits.max_samples)?;
     }
     match format {
         // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
-        Format::Json => Ok(response::plan_response(&input, &plan).to_json()),
+        Format::Json => Ok(response::plan_response(&input, &plan, roots.as_ref()).to_json()),
         other => formats::plan_export(other, &input, &plan, limits.max_mission_items),
     }
 }

@@ -1,15 +1,15 @@
 //! Domain result -> response DTO.
 
 use super::dto::{
-    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, LegDto, PlanResponse, RouteResponse,
-    RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
+    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, LegDto, PlanResponse, RootDto,
+    RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
 };
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
 use crate::model::{ClimbLimits, Origin, Vehicle};
 use crate::path::{climb_range, optimal_within, sample};
-use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan};
+use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan, Roots};
 
 impl From<CscType> for CandidateId {
     fn from(k: CscType) -> Self {
@@ -81,8 +81,8 @@ pub fn no_optimal_reason(plan: &Plan) -> &'static str {
     }
 }
 
-/// The response for `plan` of `input`.
-pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
+/// The response for `plan` of `input`, with each found type's `roots` when given.
+pub fn plan_response(input: &PlanInput, plan: &Plan, roots: Option<&Roots>) -> PlanResponse {
     let problem = &input.problem;
     let flight = Flight { airspeed: input.airspeed, limits: input.climb_limits, origin: input.export.origin };
     let candidates = plan
@@ -93,6 +93,7 @@ pub fn plan_response(input: &PlanInput, plan: &Plan) -> PlanResponse {
             match c {
                 Candidate::Found(path) => {
                     let mut dto = found_candidate(path, &flight);
+                    dto.roots = roots.map(|r| r.of(kind).iter().map(|p| root_dto(p, &flight)).collect());
                     dto.samples = input.sample_step.map(|step| {
                         sample(path, problem, step)
                             .into_iter()
@@ -153,6 +154,22 @@ pub fn found_candidate(path: &CscPath, flight: &Flight) -> CandidateDto {
         length_error: path.verification.length_error,
     });
     dto
+}
+
+/// One of a type's roots: the geometry, flight data and verification of [`found_candidate`].
+fn root_dto(path: &CscPath, flight: &Flight) -> RootDto {
+    let c = found_candidate(path, flight);
+    let missing = "a found candidate has its geometry";
+    RootDto {
+        length: path.length,
+        climb_angle: c.climb_angle.expect(missing),
+        duration: c.duration,
+        within_limits: c.within_limits,
+        initial_turn: c.initial_turn.expect(missing),
+        straight: c.straight.expect(missing),
+        final_turn: c.final_turn.expect(missing),
+        verification: c.verification.expect(missing),
+    }
 }
 
 fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {

@@ -28,6 +28,8 @@ pub struct PlanInput {
     pub climb_limits: Option<ClimbLimits>,
     /// What the request says about exports: origin and chord tolerance.
     pub export: ExportInput,
+    /// Whether every distinct verified root of each type was asked for.
+    pub all_roots: bool,
 }
 
 /// Default `chord_tolerance`, metres.
@@ -98,6 +100,7 @@ impl TryFrom<PlanRequest> for PlanInput {
             airspeed: known_airspeed(&req.vehicle),
             climb_limits: climb_limits.flatten(),
             export,
+            all_roots: req.all_roots,
         })
     }
 }

@@ -19,100 +19,13 @@
 
 #[cfg(test)]
 use nalgebra::SMatrix;
-use nalgebra::{Matrix5, Unit, Vector3, Vector5, Vector6};
+use nalgebra::{Matrix5, Vector3, Vector5, Vector6};
 
-use crate::model::{Problem, RadiusLaw};
+use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+use crate::model::RadiusLaw;
 
 /// Largest number of damped-Newton iterations spent on one seed.
 pub const MAX_ITERATIONS: usize = 60;
-
-/// Residual (in units of `r_v`, relative to `max(1, |D|/r_v)`) below which a seed has converged.
-pub const RESIDUAL_TOL: f64 = 1e-12;
-
-/// An orthonormal basis `(v, e1, e2)` with `e2 = v x e1` and `e1` horizontal when `v` is not
-/// vertical, so that `n(0) = e1` spans, with `v`, the least inclined plane through `v`.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct ArcBasis {
-    pub v: Vector3<f64>,
-    pub e1: Vector3<f64>,
-    pub e2: Vector3<f64>,
-}
-
-impl ArcBasis {
-    pub fn new(v: &Unit<Vector3<f64>>) -> Self {
-        let v = v.into_inner();
-        let h = Vector3::z().cross(&v);
-        // Below this the direction is vertical to working precision and every plane through it
-        // is vertical: any horizontal normal will do, x is as good as any.
-        let e1 = if h.norm() > 1e-9 { h.normalize() } else { (Vector3::x() - v * v.x).normalize() };
-        Self { v, e1, e2: v.cross(&e1) }
-    }
-
-    /// In-plane normal `n(b)` and plane normal `u(b) = v x n(b)`.
-    #[inline]
-    pub fn normals(&self, b: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let (sb, cb) = libm::sincos(b);
-        (self.e1 * cb + self.e2 * sb, self.e2 * cb - self.e1 * sb)
-    }
-
-    /// The angle `b` at which `n(b)` points along `n` (any vector normal to `v`).
-    #[inline]
-    pub fn angle_of(&self, n: &Vector3<f64>) -> f64 {
-        n.dot(&self.e2).atan2(n.dot(&self.e1))
-    }
-}
-
-/// `sin(psi)` of a plane with unit normal `u`.
-#[inline]
-pub(crate) fn sin_inclination(u: &Vector3<f64>) -> f64 {
-    (u.x * u.x + u.y * u.y).sqrt().min(1.0)
-}
-
-/// `psi` in `[0, pi/2]` of a plane with unit normal `u`; `atan2` stays accurate near a vertical
-/// plane, where `asin` of a sine close to one is not.
-#[inline]
-pub(crate) fn inclination(u: &Vector3<f64>) -> f64 {
-    u.x.hypot(u.y).atan2(u.z.abs())
-}
-
-/// The scaled problem: `X0` at the origin, lengths in units of `r_v`.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Frame {
-    /// `(Xf - X0) / r_v`.
-    pub d: Vector3<f64>,
-    pub b1: ArcBasis,
-    pub b2: ArcBasis,
-    /// The vehicle's radius law in units of `r_v`.
-    pub vehicle: RadiusLaw,
-}
-
-impl Frame {
-    pub fn new(problem: &Problem) -> Self {
-        let rv = problem.vehicle().vertical_radius();
-        Self {
-            d: (problem.goal().position - problem.start().position) / rv,
-            b1: ArcBasis::new(&problem.start().direction),
-            b2: ArcBasis::new(&problem.goal().direction),
-            vehicle: problem.vehicle().law().scaled(rv),
-        }
-    }
-
-    /// Convergence threshold on the position residual's largest component (units of `r_v`),
-    /// relative to the problem's size.
-    pub fn tolerance(&self) -> f64 {
-        RESIDUAL_TOL * self.d.norm().max(1.0)
-    }
-
-    /// Whether residual `res` has converged: positions relative to the problem's size, the
-    /// tangent mismatch `x1 - x2` absolutely (it is a difference of unit vectors, and over a long
-    /// straight a small angle becomes a large offset).
-    fn converged(&self, res: &Vector6<f64>) -> bool {
-        res.fixed_rows::<3>(0).amax() <= self.tolerance() && res.fixed_rows::<3>(3).amax() <= RESIDUAL_TOL
-    }
-}
-
-/// Unknowns `[a1, b1, a2, b2, L]`.
-pub(crate) type Params = Vector5<f64>;
 
 /// One arc at given angles: what the residual and the Jacobian need.
 struct ArcState {
@@ -283,18 +196,20 @@ pub(crate) struct Root {
     pub iterations: usize,
 }
 
-/// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`].
+/// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
+/// or as soon as an accepted iterate satisfies `abandon` (used to stop a seed that has entered
+/// the basin of a root already found). The unknowns where `free` is false are held at their seed
+/// values (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
 /// dividing by zero.
-pub(crate) fn polish(frame: &Frame, p: Params) -> Option<Root> {
-    polish_masked(frame, p, [true; 5])
-}
-
-/// [`polish`] with the unknowns where `free` is false held at their seed values (used to keep both
-/// arcs in one chosen plane).
-pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Option<Root> {
+pub(crate) fn polish_unless(
+    frame: &Frame,
+    mut p: Params,
+    free: [bool; 5],
+    abandon: impl Fn(&Params) -> bool,
+) -> Option<Root> {
     let jacobian = |e: &Evaluation| {
         let mut jac = e.jacobian(frame);
         for (column, keep) in jac.iter_mut().zip(free) {
@@ -338,6 +253,9 @@ pub(crate) fn polish_masked(frame: &Frame, mut p: Params, free: [bool; 5]) -> Op
                 res = evaluation.residual;
                 if frame.converged(&res) {
                     return Some(root(p, &res, iteration + 1));
+                }
+                if abandon(&p) {
+                    return None;
                 }
                 jac = jacobian(&evaluation);
                 cost = trial_cost;

@@ -37,6 +37,7 @@
 //!   [`Candidate::NotFound`] with a reason, never as a guess.
 
 mod closure;
+mod geometry;
 mod seed;
 pub mod verify;
 
@@ -47,7 +48,8 @@ use nalgebra::{Unit, Vector3};
 
 use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
-use closure::{Frame, Root, inclination, polish, polish_masked, sin_inclination};
+use closure::{Root, polish_unless};
+use geometry::{Frame, Params, inclination, sin_inclination};
 pub use seed::SeedOptions;
 pub use verify::{Verification, VerifyError};
 
@@ -300,7 +302,7 @@ impl Plan {
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
 pub fn plan(problem: &Problem) -> Plan {
-    plan_checked(problem, None).expect("a plan without a deadline always completes")
+    plan_checked(problem, None, None).expect("a plan without a deadline always completes")
 }
 
 /// [`plan`], stopped at `deadline`: its cancellation flag is looked at before each seed is
@@ -312,17 +314,60 @@ pub fn plan(problem: &Problem) -> Plan {
 /// # Errors
 /// [`Stopped`] when the deadline passed or was cancelled before the plan was complete.
 pub fn plan_until(problem: &Problem, deadline: &Deadline) -> Result<Plan, Stopped> {
-    plan_checked(problem, Some(deadline))
+    plan_checked(problem, Some(deadline), None)
 }
 
-fn plan_checked(problem: &Problem, deadline: Option<&Deadline>) -> Result<Plan, Stopped> {
+/// Every distinct verified root of each type that a plan found, shortest first: the first of a
+/// found type is its candidate's path.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Roots([Vec<CscPath>; 4]);
+
+impl Roots {
+    /// The roots of type `kind`, shortest first (empty when the type has no path).
+    pub fn of(&self, kind: CscType) -> &[CscPath] {
+        &self.0[kind.index()]
+    }
+
+    /// Adds `path` (verified) unless it is the same root as one already kept, that is when both
+    /// tangent points and the length agree within twice `tolerance` (each copy is within it of
+    /// the exact root); of two copies the shorter is kept, as [`search`] keeps the shorter best.
+    fn insert(&mut self, path: CscPath, tolerance: f64) {
+        let same = |q: &CscPath| {
+            (q.straight.start - path.straight.start).norm() <= 2.0 * tolerance
+                && (q.straight.end - path.straight.end).norm() <= 2.0 * tolerance
+                && (q.length - path.length).abs() <= 2.0 * tolerance
+        };
+        let kept = &mut self.0[path.kind.index()];
+        match kept.iter_mut().find(|q| same(q)) {
+            Some(q) if path.length < q.length => *q = path,
+            Some(_) => {}
+            None => kept.push(path),
+        }
+    }
+}
+
+/// [`plan_until`], also keeping every distinct verified root of each type ([`Roots`]).
+///
+/// # Errors
+/// [`Stopped`] as [`plan_until`].
+pub fn plan_with_roots_until(problem: &Problem, deadline: &Deadline) -> Result<(Plan, Roots), Stopped> {
+    let mut roots = Roots::default();
+    let plan = plan_checked(problem, Some(deadline), Some(&mut roots))?;
+    Ok((plan, roots))
+}
+
+fn plan_checked(
+    problem: &Problem,
+    deadline: Option<&Deadline>,
+    roots: Option<&mut Roots>,
+) -> Result<Plan, Stopped> {
     let local = problem.relative_to_start();
     let options = if off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin() {
         SeedOptions::near_collinear()
     } else {
         SeedOptions::default()
     };
-    plan_local(problem, &local, &options, deadline)
+    plan_local(problem, &local, &options, deadline, roots)
 }
 
 /// Seeds polished between two looks at the deadline's clock; the cancellation flag is looked at
@@ -346,17 +391,18 @@ fn off_line(problem: &Problem) -> f64 {
 /// [`plan`] with a chosen seeding density (a denser search is slower and finds the same roots on
 /// every configuration we have tested; it exists to test exactly that).
 pub fn plan_with(problem: &Problem, options: &SeedOptions) -> Plan {
-    plan_local(problem, &problem.relative_to_start(), options, None).expect("no deadline, no stop")
+    plan_local(problem, &problem.relative_to_start(), options, None, None).expect("no deadline, no stop")
 }
 
 /// [`plan_with`] for `problem`, solved, built and verified as `local` (its start-relative form);
 /// the found paths are then moved into `problem`'s frame. Stops with [`Stopped`] once `deadline`
-/// (if any) has passed.
+/// (if any) has passed. With `roots`, every distinct verified root is kept there too.
 fn plan_local(
     original: &Problem,
     local: &Problem,
     options: &SeedOptions,
     deadline: Option<&Deadline>,
+    roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
     let problem = local;
     let frame = Frame::new(problem);
@@ -371,12 +417,13 @@ fn plan_local(
     // The seed lists are kept per thread between plans, so planning does not allocate for them.
     let mut seeds = SEEDS.take();
     seeds.iter_mut().for_each(Vec::clear);
-    let result = search(original, problem, &frame, &reversed, options, &check, &mut seeds);
+    let result = search(original, problem, &frame, &reversed, options, &check, &mut seeds, roots);
     SEEDS.set(seeds);
     result
 }
 
 /// Seeds, polishes, builds and verifies: the plan of [`plan_local`] with its seed lists.
+#[allow(clippy::too_many_arguments)]
 fn search(
     original: &Problem,
     problem: &Problem,
@@ -385,6 +432,7 @@ fn search(
     options: &SeedOptions,
     check: &impl Fn(Option<usize>) -> Result<(), Stopped>,
     seeds: &mut [Vec<seed::Seed>; 4],
+    mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
     let tables = seed::Tables::for_options(options);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
@@ -397,7 +445,11 @@ fn search(
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
+    // Every root converged to so far: a seed whose iterate comes within [`BASIN`] of one is
+    // heading for it and is dropped there, before its last iterations, its build and its check.
+    let mut found: Vec<Params> = Vec::with_capacity(seeds.iter().map(Vec::len).sum());
     let mut best: [Option<CscPath>; 4] = [None; 4];
+    let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
     for (i, seed) in seeds.iter().flatten().enumerate() {
         check(Some(i))?;
@@ -408,15 +460,24 @@ fn search(
             for b in [1, 3] {
                 p[b] = if p[b].cos() >= 0.0 { 0.0 } else { PI };
             }
-            polish_masked(frame, p, [true, false, true, false, true])
+            polish_unless(frame, p, [true, false, true, false, true], |_| false)
         });
-        for root in [polish(frame, seed.p), planar.flatten()].iter().flatten() {
+        let polished =
+            polish_unless(frame, seed.p, [true; 5], |p| found.iter().any(|q| same_root(p, q, BASIN)));
+        if let Some(root) = &polished {
+            found.push(root.p);
+        }
+        for root in [polished, planar.flatten()].iter().flatten() {
             build(problem, frame, root, |path| {
                 let slot = path.kind.index();
                 match verify::verify(problem, &path) {
                     Ok(verification) => {
+                        let path = CscPath { verification, ..path };
                         if best[slot].is_none_or(|b| path.length < b.length) {
-                            best[slot] = Some(CscPath { verification, ..path });
+                            best[slot] = Some(path);
+                        }
+                        if let Some(roots) = roots.as_deref_mut() {
+                            roots.insert(path, tolerance);
                         }
                     }
                     Err(e) => failure[slot] = Some(e),
@@ -425,6 +486,13 @@ fn search(
         }
     }
 
+    if let Some(roots) = roots {
+        for kept in &mut roots.0 {
+            // Stable: of equal lengths the first found stays first, as it does as the best.
+            kept.sort_by(|a, b| a.length.total_cmp(&b.length));
+            kept.iter_mut().for_each(|path| *path = path.into_frame_of(original));
+        }
+    }
     let candidates = CscType::ALL.map(|kind| match best[kind.index()] {
         Some(path) => Candidate::Found(path.into_frame_of(original)),
         None => Candidate::NotFound(
@@ -438,6 +506,21 @@ fn search(
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind);
     Ok(Plan { candidates, optimal })
+}
+
+/// How close (radians in each angle, `r_v` in `L`) an iterate must come to a root already found
+/// for its seed to be dropped as a duplicate. Newton converges quadratically there: the iterate
+/// is one or two steps from that root. Against the 16x denser search (`seeding_stress`, every
+/// family, 500 cases each) dropping at this radius loses no type and lengthens no root.
+const BASIN: f64 = 1e-3;
+
+/// Whether `p` is within `radius` of root `q` in every unknown (angles modulo `2 pi`).
+fn same_root(p: &Params, q: &Params, radius: f64) -> bool {
+    (0..5).all(|i| {
+        let d = p[i] - q[i];
+        let d = if i < 4 { (d + PI).rem_euclid(TAU) - PI } else { d };
+        d.abs() < radius
+    })
 }
 
 thread_local! {

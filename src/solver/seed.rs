@@ -24,7 +24,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use super::closure::{ArcBasis, Frame, Params, sin_inclination};
+use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
 
 /// How densely the seeding search samples the tangent sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -278,6 +278,16 @@ pub(crate) enum Chart {
 /// Seeds of all four types from one chart of `frame`; `forward` is the problem the seeds are for
 /// (the same as `frame` for [`Chart::Forward`]; for the reversed charts `frame` is the reversed
 /// problem's).
+///
+/// The search runs in stages, each below with its own function:
+/// 1. [`Cone::new`]: the chart's rows whose circle of directions can reach the cone that holds
+///    every root;
+/// 2. [`Cone::sample_cells`]: within them, the cells that the cone bounds (per row, then per cell)
+///    cannot exclude;
+/// 3. [`Cone::cell_merits`]: the four types' merits at those cells;
+/// 4. [`Grid::local_minima`]: which cells are local minima of which types;
+/// 5. [`Cone::pick_seeds`]: the best minima of each type as closure parameters of the forward
+///    problem.
 pub(crate) fn seeds(
     frame: &Frame,
     forward: &Frame,
@@ -286,211 +296,272 @@ pub(crate) fn seeds(
     tables: &Tables,
     out: &mut [Vec<Seed>; 4],
 ) {
-    let rows = &tables.rows;
-    let (first_row, last_row) = match chart {
-        Chart::Forward => (0, rows.len() - 1),
-        Chart::ReversedCap => (tables.cap_start, rows.len() - 1),
-        Chart::ReversedLoopCap => (0, tables.loop_cap_end),
-    };
-    let dist = frame.d.norm();
-    let dhat = frame.d / dist;
-    // A root's x is within asin(4 r_v / |D|) of D; widen by half a grid diagonal so the cell
-    // nearest to a root at the cone's edge is still sampled.
-    let half_angle = (4.0 / dist).min(1.0).asin();
-    let (margin, cos_margin, sin_margin) = (tables.margin, tables.cos_margin, tables.sin_margin);
-    let reach = (half_angle + margin).min(PI);
-    let cos_limit = reach.cos();
-
-    // Rows whose circle of directions cannot reach the cone are skipped whole: a row at polar
-    // angle t is at least |t - g| from D, with g the angle between v1 and D.
-    let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
-    let gamma = v1.dot(&dhat).clamp(-1.0, 1.0).acos();
-    let in_band = |t: f64| (t - gamma).abs() <= reach;
-    let Some(lo) = (first_row..=last_row).find(|&j| in_band(rows[j].theta)) else { return };
-    let hi = (lo..=last_row).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
-    let grid = Grid { rows: &rows[..=hi], lo };
-
-    // n(b) = cos b e1 + sin b e2, and the radius of the plane with normal u(b) = v x n(b) =
-    // cos b e2 - sin b e1 (once per visited column, see `column_radius`).
-    let normal = |c: usize| {
-        let (_, sb, cb) = tables.cols[c];
-        e1 * cb + e2 * sb
-    };
-    let radius = |c: usize| {
-        let (_, sb, cb) = tables.cols[c];
-        frame.vehicle.radius(sin_inclination(&(e2 * cb - e1 * sb)))
-    };
-    let column = |c: usize| (normal(c), radius(c));
-    // Within a row, x . D = A + B cos(b - phi): the sampled columns are one arc of azimuths.
-    let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
-    let phi = de2.atan2(de1).rem_euclid(TAU);
-    let spread = de1.hypot(de2);
-    // Cells in row-major order, the four types side by side; cells never sampled are infinite.
+    let Some(cone) = Cone::new(frame, chart, tables) else { return };
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
-    let Scratch { mut merit, mut sampled, mut minima, mut found, mut column_dots, mut column_radius } =
-        SCRATCH.take();
-    merit.clear();
-    merit.resize(grid.cells(), [f32::INFINITY; 4]);
-    sampled.clear();
-    let v2 = frame.b2.v;
-    // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`; the
-    // per-column parts are tabulated once, so a cell is tested without building x.
-    let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
-    let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
-    let inv_dist = 1.0 / dist;
-    let half_column = PI / tables.cols.len() as f64;
-    column_radius.clear();
-    column_radius.resize(tables.cols.len(), None);
-    column_dots.clear();
-    column_dots.extend(tables.cols.iter().map(|&(_, sb, cb)| (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2)));
-    for (j, row) in rows.iter().enumerate().take(hi + 1).skip(lo) {
-        let cols = row.width;
-        // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
-        // across half a cell.
-        let chord1 = 2.0 * row.half_sin + margin;
-        // Every cell of this row is also skipped by the per-cell bound below when x . D is under
-        // its value for the largest final chord (2 r_v, slightly widened for rounding), so the
-        // row's columns can be limited by that as well: the same cells are sampled, fewer visited.
-        let widest = (chord1 + 2.0 * (1.0 + 1e-12) + margin) / dist;
-        let row_limit = if widest < 1.0 {
-            cos_limit.max((1.0 - widest * widest).sqrt() * cos_margin - widest * sin_margin - 1e-9)
-        } else {
-            cos_limit
-        };
-        let q = (row_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
-        let range = if cols == 1 || q <= -1.0 || !q.is_finite() {
-            0..cols
-        } else if q > 1.0 {
-            0..0
-        } else {
-            // Columns within acos(q) of phi (one column of slack each side), unwrapped.
-            let step = TAU / cols as f64;
-            let half = acos_upper(q) / step + 1.0;
-            let first = floor_small(phi / step - half);
-            let last = -floor_small(-(phi / step + half));
-            if last - first + 1 >= cols as i64 {
-                0..cols
-            } else {
-                // Shift into non-negative indices; the loop below wraps them.
-                let start = first.rem_euclid(cols as i64) as usize;
-                start..start + (last - first + 1) as usize
-            }
-        };
-        let (row_d, row_v2) = (row.ct * v1_d, row.ct * v1_v2);
-        for kk in range {
-            // kk < 2 cols: the range starts within the row and is shorter than it.
-            let k = if kk >= cols { kk - cols } else { kk };
-            let (col_d, col_v2) = column_dots[k];
-            let along_d = row_d + row.st * col_d;
-            if along_d < cos_limit {
-                continue;
-            }
-            // Tighter, per cell: a root has sin(angle(x, D)) <= (|d1| + |d2|) / |D| with
-            // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x. The
-            // cell is skipped when angle(x, D) > asin(bound) + margin, that is when
-            // along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin), tested squared.
-            //
-            // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
-            // cell the plane angle moves by at most half a column, and the radius (in units of
-            // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi). At the
-            // pole the plane is free and only r1 <= r_v holds.
-            let r1 = match column_radius[k] {
-                Some(r) => r,
-                None => *column_radius[k].insert(radius(k)),
-            };
-            let chord1 = if cols == 1 { chord1 } else { chord1 * (r1 + half_column).min(1.0) };
-            let chord2 = 2.0 * (0.5 * (1.0 - (row_v2 + row.st * col_v2))).max(0.0).sqrt() + margin;
-            let bound = (chord1 + chord2) * inv_dist;
-            let lhs = along_d + bound * sin_margin;
-            if bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * (cos_margin * cos_margin)) {
-                continue;
-            }
-            sampled.push((j, k, grid.index(j, k)));
-        }
-    }
-    // The merits of the sampled cells, in a loop of its own: without the bound tests' branches
-    // between them, the cells' chains of square roots and divisions overlap.
-    for &(j, k, index) in &sampled {
-        let row = &rows[j];
-        let n1 = normal(k);
-        let x = v1 * row.ct + n1 * row.st;
-        let r1 = column_radius[k].expect("set when the cell was visited");
-        let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-        // sin^2 of the angle between x and W, for W in front of x; the four types lane by lane,
-        // so that the divisions go two to an instruction.
-        let mut along = [0.0; 4];
-        let mut norm2 = [0.0; 4];
-        for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
-            let w = frame.d - d1 * *s1 - d2 * *s2;
-            along[t] = w.dot(&x);
-            norm2[t] = w.norm_squared();
-        }
-        let cell = &mut merit[index];
-        for t in 0..4 {
-            let m = (1.0 - along[t] * along[t] / norm2[t]) as f32;
-            cell[t] = if along[t] > 0.0 { m } else { f32::INFINITY };
-        }
-    }
-
-    // Which types each sampled cell is a local minimum of, as bits.
+    let mut scratch = SCRATCH.take();
+    cone.sample_cells(&mut scratch);
+    cone.cell_merits(&mut scratch);
+    let Scratch { merit, sampled, minima, .. } = &mut scratch;
     minima.clear();
     minima.extend(sampled.iter().map(|&(j, k, index)| {
-        let minimum = grid.local_minima(&merit, j, k, index);
+        let minimum = cone.grid.local_minima(merit, j, k, index);
         (0..4).filter(|&t| minimum[t]).fold(0u8, |bits, t| bits | 1 << t)
     }));
-    for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
-        // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the forward
-        // chart seeds it. Only near-full loops (long, here the reversed initial arc) need this cap.
-        if chart == Chart::ReversedLoopCap && *short1 {
-            continue;
+    cone.pick_seeds(forward, chart, opts, &mut scratch, out);
+    SCRATCH.set(scratch);
+}
+
+/// One chart's search region: the rows that can reach the cone of directions holding every
+/// root, and what the cell tests need of the frame.
+struct Cone<'a> {
+    frame: &'a Frame,
+    tables: &'a Tables,
+    grid: Grid<'a>,
+    /// `|D|` and `D / |D|` (units of `r_v`).
+    dist: f64,
+    dhat: Vector3<f64>,
+    /// `cos` of the cone's half-angle widened by half a grid diagonal.
+    cos_limit: f64,
+}
+
+impl<'a> Cone<'a> {
+    /// The rows of `chart` that can reach the cone, or `None` if none can.
+    ///
+    /// A root's `x` is within `asin(4 r_v / |D|)` of `D`; widened by half a grid diagonal, the cell
+    /// nearest to a root at the cone's edge is still sampled. A row at polar angle `t` is at least
+    /// `|t - g|` from `D`, with `g` the angle between `v1` and `D`: rows farther than the cone are
+    /// skipped whole.
+    fn new(frame: &'a Frame, chart: Chart, tables: &'a Tables) -> Option<Self> {
+        let rows = &tables.rows;
+        let (first_row, last_row) = match chart {
+            Chart::Forward => (0, rows.len() - 1),
+            Chart::ReversedCap => (tables.cap_start, rows.len() - 1),
+            Chart::ReversedLoopCap => (0, tables.loop_cap_end),
+        };
+        let dist = frame.d.norm();
+        let dhat = frame.d / dist;
+        let half_angle = (4.0 / dist).min(1.0).asin();
+        let reach = (half_angle + tables.margin).min(PI);
+        let gamma = frame.b1.v.dot(&dhat).clamp(-1.0, 1.0).acos();
+        let in_band = |t: f64| (t - gamma).abs() <= reach;
+        let lo = (first_row..=last_row).find(|&j| in_band(rows[j].theta))?;
+        let hi = (lo..=last_row).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
+        let grid = Grid { rows: &rows[..=hi], lo };
+        Some(Self { frame, tables, grid, dist, dhat, cos_limit: reach.cos() })
+    }
+
+    /// The in-plane normal `n(b) = cos b e1 + sin b e2` of column `c`.
+    fn normal(&self, c: usize) -> Vector3<f64> {
+        let (_, sb, cb) = self.tables.cols[c];
+        self.frame.b1.e1 * cb + self.frame.b1.e2 * sb
+    }
+
+    /// The initial arc's radius (units of `r_v`) in column `c`: the radius law of the plane with
+    /// normal `u(b) = v x n(b) = cos b e2 - sin b e1`.
+    fn radius(&self, c: usize) -> f64 {
+        let (_, sb, cb) = self.tables.cols[c];
+        let b1 = &self.frame.b1;
+        self.frame.vehicle.radius(sin_inclination(&(b1.e2 * cb - b1.e1 * sb)))
+    }
+
+    /// Stage 2: the cells of the cone's rows that the cone bounds cannot exclude, into
+    /// `scratch.sampled`, their merits reset to infinite (never sampled) and each visited column's
+    /// radius into `scratch.column_radius`.
+    ///
+    /// Within a row, `x . D = A + B cos(b - phi)`: the sampled columns are one arc of azimuths,
+    /// bounded first for the row as a whole, then cell by cell.
+    fn sample_cells(&self, scratch: &mut Scratch) {
+        let Self { frame, tables, dist, dhat, cos_limit, .. } = *self;
+        let rows = &tables.rows;
+        let (margin, cos_margin, sin_margin) = (tables.margin, tables.cos_margin, tables.sin_margin);
+        let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
+        let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
+        let phi = de2.atan2(de1).rem_euclid(TAU);
+        let spread = de1.hypot(de2);
+        let Scratch { merit, sampled, column_dots, column_radius, .. } = scratch;
+        merit.clear();
+        merit.resize(self.grid.cells(), [f32::INFINITY; 4]);
+        sampled.clear();
+        let v2 = frame.b2.v;
+        // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`;
+        // the per-column parts are tabulated once, so a cell is tested without building x.
+        let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
+        let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
+        let inv_dist = 1.0 / dist;
+        let half_column = PI / tables.cols.len() as f64;
+        column_radius.clear();
+        column_radius.resize(tables.cols.len(), None);
+        column_dots.clear();
+        column_dots
+            .extend(tables.cols.iter().map(|&(_, sb, cb)| (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2)));
+        for (j, row) in rows.iter().enumerate().take(self.grid.rows.len()).skip(self.grid.lo) {
+            let cols = row.width;
+            // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
+            // across half a cell.
+            let chord1 = 2.0 * row.half_sin + margin;
+            // Every cell of this row is also skipped by the per-cell bound below when x . D is under
+            // its value for the largest final chord (2 r_v, slightly widened for rounding), so the
+            // row's columns can be limited by that as well: the same cells are sampled, fewer visited.
+            let widest = (chord1 + 2.0 * (1.0 + 1e-12) + margin) / dist;
+            let row_limit = if widest < 1.0 {
+                cos_limit.max((1.0 - widest * widest).sqrt() * cos_margin - widest * sin_margin - 1e-9)
+            } else {
+                cos_limit
+            };
+            let q = (row_limit - row.ct * v1.dot(&dhat)) / (row.st * spread);
+            let range = if cols == 1 || q <= -1.0 || !q.is_finite() {
+                0..cols
+            } else if q > 1.0 {
+                0..0
+            } else {
+                // Columns within acos(q) of phi (one column of slack each side), unwrapped.
+                let step = TAU / cols as f64;
+                let half = acos_upper(q) / step + 1.0;
+                let first = floor_small(phi / step - half);
+                let last = -floor_small(-(phi / step + half));
+                if last - first + 1 >= cols as i64 {
+                    0..cols
+                } else {
+                    // Shift into non-negative indices; the loop below wraps them.
+                    let start = first.rem_euclid(cols as i64) as usize;
+                    start..start + (last - first + 1) as usize
+                }
+            };
+            let (row_d, row_v2) = (row.ct * v1_d, row.ct * v1_v2);
+            for kk in range {
+                // kk < 2 cols: the range starts within the row and is shorter than it.
+                let k = if kk >= cols { kk - cols } else { kk };
+                let (col_d, col_v2) = column_dots[k];
+                let along_d = row_d + row.st * col_d;
+                if along_d < cos_limit {
+                    continue;
+                }
+                // Tighter, per cell: a root has sin(angle(x, D)) <= (|d1| + |d2|) / |D| with
+                // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x. The
+                // cell is skipped when angle(x, D) > asin(bound) + margin, that is when
+                // along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin), tested squared.
+                //
+                // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
+                // cell the plane angle moves by at most half a column, and the radius (in units of
+                // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi). At
+                // the pole the plane is free and only r1 <= r_v holds.
+                let r1 = match column_radius[k] {
+                    Some(r) => r,
+                    None => *column_radius[k].insert(self.radius(k)),
+                };
+                let chord1 = if cols == 1 { chord1 } else { chord1 * (r1 + half_column).min(1.0) };
+                let chord2 = 2.0 * (0.5 * (1.0 - (row_v2 + row.st * col_v2))).max(0.0).sqrt() + margin;
+                let bound = (chord1 + chord2) * inv_dist;
+                let lhs = along_d + bound * sin_margin;
+                if bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * (cos_margin * cos_margin))
+                {
+                    continue;
+                }
+                sampled.push((j, k, self.grid.index(j, k)));
+            }
         }
-        found.clear();
-        for (&(j, k, index), &bits) in sampled.iter().zip(&minima) {
-            let m = merit[index][t];
-            if bits & 1 << t != 0 && f64::from(m) <= opts.max_merit {
-                found.push((m, j, k));
-                // At the pole x = v1 the initial arc has angle 0 and its plane angle has no effect,
-                // so Newton from there cannot turn the plane towards a root just off the pole. Seed
-                // the best cell of the first row too: it carries the plane of steepest descent.
-                if j == 0 && grid.rows.len() > 1 {
-                    let best = (0..grid.rows[1].width)
-                        .map(|kk| (merit[grid.index(1, kk)][t], kk))
-                        .min_by(|a, b| a.0.total_cmp(&b.0));
-                    if let Some((m1, kk)) = best.filter(|(m1, _)| m1.is_finite()) {
-                        found.push((m1.max(m), 1, kk));
+    }
+
+    /// Stage 3: the merit `sin^2(angle(x, W))` of each sampled cell for the four types (infinite
+    /// where `W` is behind `x`), into `scratch.merit`. In a loop of its own: without the bound
+    /// tests' branches between them, the cells' chains of square roots and divisions overlap.
+    fn cell_merits(&self, scratch: &mut Scratch) {
+        let frame = self.frame;
+        let v1 = frame.b1.v;
+        let Scratch { merit, sampled, column_radius, .. } = scratch;
+        for &(j, k, index) in sampled.iter() {
+            let row = &self.tables.rows[j];
+            let n1 = self.normal(k);
+            let x = v1 * row.ct + n1 * row.st;
+            let r1 = column_radius[k].expect("set when the cell was visited");
+            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
+            // The four types lane by lane, so that the divisions go two to an instruction.
+            let mut along = [0.0; 4];
+            let mut norm2 = [0.0; 4];
+            for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
+                let w = frame.d - d1 * *s1 - d2 * *s2;
+                along[t] = w.dot(&x);
+                norm2[t] = w.norm_squared();
+            }
+            let cell = &mut merit[index];
+            for t in 0..4 {
+                let m = (1.0 - along[t] * along[t] / norm2[t]) as f32;
+                cell[t] = if along[t] > 0.0 { m } else { f32::INFINITY };
+            }
+        }
+    }
+
+    /// Stage 5: for each type, the local minima with merit at most `opts.max_merit`, best first,
+    /// at most `opts.max_seeds_per_type`, as closure parameters of the `forward` problem into
+    /// `out`.
+    fn pick_seeds(
+        &self,
+        forward: &Frame,
+        chart: Chart,
+        opts: &SeedOptions,
+        scratch: &mut Scratch,
+        out: &mut [Vec<Seed>; 4],
+    ) {
+        let Self { frame, tables, grid, .. } = self;
+        let rows = &tables.rows;
+        let v1 = frame.b1.v;
+        let Scratch { merit, sampled, minima, found, .. } = scratch;
+        for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
+            // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the
+            // forward chart seeds it. Only near-full loops (long, here the reversed initial arc)
+            // need this cap.
+            if chart == Chart::ReversedLoopCap && *short1 {
+                continue;
+            }
+            found.clear();
+            for (&(j, k, index), &bits) in sampled.iter().zip(minima.iter()) {
+                let m = merit[index][t];
+                if bits & 1 << t != 0 && f64::from(m) <= opts.max_merit {
+                    found.push((m, j, k));
+                    // At the pole x = v1 the initial arc has angle 0 and its plane angle has no
+                    // effect, so Newton from there cannot turn the plane towards a root just off the
+                    // pole. Seed the best cell of the first row too: it carries the plane of
+                    // steepest descent.
+                    if j == 0 && grid.rows.len() > 1 {
+                        let best = (0..grid.rows[1].width)
+                            .map(|kk| (merit[grid.index(1, kk)][t], kk))
+                            .min_by(|a, b| a.0.total_cmp(&b.0));
+                        if let Some((m1, kk)) = best.filter(|(m1, _)| m1.is_finite()) {
+                            found.push((m1.max(m), 1, kk));
+                        }
                     }
                 }
             }
-        }
-        // Ties in merit go to the earlier cell, whatever order the cells were visited in.
-        found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-        for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
-            let row = rows[j];
-            let beta = tables.cols[k].0;
-            let (n1, r1) = column(k);
-            let x = v1 * row.ct + n1 * row.st;
-            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-            let (s1, s2) = TYPE_SIGN_VALUES[t];
-            let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
-            // In this chart the initial arc is known exactly; the final one follows from x.
-            let (a1, b1) = if *short1 { (row.theta, beta) } else { (TAU - row.theta, beta + PI) };
-            let (target, p) = match chart {
-                Chart::Forward => {
-                    let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
-                    (t, Params::new(a1, b1, a2, b2, l))
-                }
-                Chart::ReversedCap | Chart::ReversedLoopCap => {
-                    // The reversed initial arc is the forward final arc (same angle and centre), the
-                    // reversed final arc the forward initial one, and x is reversed.
-                    let (n_rev, _) = frame.b1.normals(b1);
-                    let (a1f, b1f) = initial_arc_params(&forward.b1, forward, &(-x), *short2);
-                    (type_index(*short2, *short1), Params::new(a1f, b1f, a1, forward.b2.angle_of(&n_rev), l))
-                }
-            };
-            out[target].push(Seed { p });
+            // Ties in merit go to the earlier cell, whatever order the cells were visited in.
+            found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+            for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
+                let row = rows[j];
+                let beta = tables.cols[k].0;
+                let (n1, r1) = (self.normal(k), self.radius(k));
+                let x = v1 * row.ct + n1 * row.st;
+                let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
+                let (s1, s2) = TYPE_SIGN_VALUES[t];
+                let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
+                // In this chart the initial arc is known exactly; the final one follows from x.
+                let (a1, b1) = if *short1 { (row.theta, beta) } else { (TAU - row.theta, beta + PI) };
+                let (target, p) = match chart {
+                    Chart::Forward => {
+                        let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
+                        (t, Params::new(a1, b1, a2, b2, l))
+                    }
+                    Chart::ReversedCap | Chart::ReversedLoopCap => {
+                        // The reversed initial arc is the forward final arc (same angle and centre),
+                        // the reversed final arc the forward initial one, and x is reversed.
+                        let (n_rev, _) = frame.b1.normals(b1);
+                        let (a1f, b1f) = initial_arc_params(&forward.b1, forward, &(-x), *short2);
+                        let b2f = forward.b2.angle_of(&n_rev);
+                        (type_index(*short2, *short1), Params::new(a1f, b1f, a1, b2f, l))
+                    }
+                };
+                out[target].push(Seed { p });
+            }
         }
     }
-    SCRATCH.set(Scratch { merit, sampled, minima, found, column_dots, column_radius });
 }
 
 /// An upper bound of `acos(q)` for `q` in `[-1, 1]`, within 1e-4 of it: Abramowitz and Stegun

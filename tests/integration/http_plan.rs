@@ -4,7 +4,7 @@ use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use serde_json::json;
 
-use crate::common::{app, check_arc, figure4, paper_law, plan, reference_cases, send, v3};
+use crate::common::{app, check_arc, check_candidate, figure4, paper_law, plan, reference_cases, send, v3};
 
 const PAPER_LENGTHS: [f64; 4] = [742.1491, 1277.2233, 1367.9058, 1840.7200];
 
@@ -273,7 +273,7 @@ fn the_direct_response_writer_matches_serde_on_every_reference_case() {
             req["sample_step"] = json!(37.5);
         }
         let input = PlanInput::try_from(parse::<PlanRequest>(req.to_string().as_bytes()).unwrap()).unwrap();
-        let response = plan_response(&input, &csc3d::solver::plan(&input.problem));
+        let response = plan_response(&input, &csc3d::solver::plan(&input.problem), None);
         let (ours, serde) = (response.to_json(), serde_json::to_vec(&response).unwrap());
         assert!(
             ours == serde,
@@ -282,5 +282,50 @@ fn the_direct_response_writer_matches_serde_on_every_reference_case() {
             String::from_utf8_lossy(&ours),
             String::from_utf8_lossy(&serde)
         );
+    }
+}
+
+/// `all_roots: true` adds each found type's roots, shortest first, the first the candidate's own
+/// path, each a verified CSC path of the poses; without it (or false) the body is unchanged.
+#[tokio::test]
+async fn all_roots_lists_every_root_of_a_type_shortest_first() {
+    let body = json!({
+        "start": {"position": [0, 0, 0], "direction": [1, 0, 0]},
+        "goal": {"position": [480, 0, 90], "direction": [-1, 0.2, 0]},
+        "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
+    });
+    let plain = plan(&body).await;
+    assert_eq!(plain.status, 200, "{}", plain.text);
+    let mut asked = body.clone();
+    asked["all_roots"] = json!(false);
+    assert_eq!(plan(&asked).await.text, plain.text, "all_roots: false changes the response");
+    assert!(!plain.text.contains("\"roots\""), "roots without all_roots");
+
+    asked["all_roots"] = json!(true);
+    let r = plan(&asked).await;
+    assert_eq!(r.status, 200, "{}", r.text);
+    let with = r.json();
+    let without = plain.json();
+    let ends = |p: &str| (v3(&body[p]["position"]), v3(&body[p]["direction"]).normalize());
+    let law = paper_law;
+    for (i, c) in with["candidates"].as_array().unwrap().iter().enumerate() {
+        let mut bare = c.clone();
+        let roots = bare.as_object_mut().unwrap().remove("roots");
+        assert_eq!(bare, without["candidates"][i], "CSC{}: all_roots changes the candidate", i + 1);
+        let Some(roots) = roots else {
+            assert_eq!(c["found"], false, "CSC{}: a found candidate without roots", i + 1);
+            continue;
+        };
+        let roots = roots.as_array().unwrap();
+        let lengths: Vec<f64> = roots.iter().map(|r| r["length"].as_f64().unwrap()).collect();
+        let expected = if i == 1 || i == 3 { 2 } else { 1 };
+        assert_eq!(roots.len(), expected, "CSC{}: root lengths {lengths:?}", i + 1);
+        assert!(lengths.windows(2).all(|w| w[0] < w[1]), "CSC{}: not shortest first: {lengths:?}", i + 1);
+        for key in ["length", "climb_angle", "initial_turn", "straight", "final_turn", "verification"] {
+            assert_eq!(roots[0][key], c[key], "CSC{}: the first root's {key} is not the candidate's", i + 1);
+        }
+        for (j, root) in roots.iter().enumerate() {
+            check_candidate(root, ends("start"), ends("goal"), &law, &format!("CSC{} root {j}", i + 1));
+        }
     }
 }

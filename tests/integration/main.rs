@@ -16,6 +16,7 @@ mod solver_degenerate;
 mod solver_dubins;
 mod solver_properties;
 mod solver_reference;
+mod solver_roots;
 mod solver_translation;
 mod solver_verifier;
 mod viewer;

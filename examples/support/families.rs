@@ -1,0 +1,99 @@
+//! Generated configurations of the adversarial families, shared by the `seeding_stress` example
+//! and the solver benchmarks (included with `#[path]`), so that both draw the same cases from the
+//! same seed.
+//!
+//! Families: `random`, `close` (4.0001-4.3 r_v), `uturn` (both directions near straight away from
+//! the other end), `uturn1` / `uturn2` (start / goal only), `reversed` (v2 = -v1), `vertical`
+//! (vertical start), `planar` (horizontal), `vplane` (a vertical plane), `straight` (nearly the
+//! straight-line configuration), `nearvert`, `nearcoll` (both within about a degree of the line,
+//! either way).
+
+#![allow(dead_code)]
+
+use std::f64::consts::TAU;
+
+use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
+use nalgebra::Vector3;
+
+/// Every family, in the order the stress test reports them.
+pub const FAMILIES: [&str; 12] = [
+    "random", "close", "uturn", "uturn1", "uturn2", "reversed", "vertical", "planar", "vplane", "straight",
+    "nearvert", "nearcoll",
+];
+
+/// SplitMix64, as in the tests.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    pub fn unit(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let n = v.norm();
+            if n > 0.1 && n <= 1.0 {
+                return v / n;
+            }
+        }
+    }
+
+    pub fn sign(&mut self) -> f64 {
+        if self.next_f64() < 0.5 { 1.0 } else { -1.0 }
+    }
+}
+
+/// One case of `family`, or `None` for an unknown family.
+pub fn case(family: &str, rng: &mut Rng) -> Option<Problem> {
+    let vehicle =
+        Vehicle::from_performance(rng.range(10.0, 40.0), rng.range(1.1, 3.0), STANDARD_GRAVITY).ok()?;
+    let rv = vehicle.vertical_radius();
+    let ratio = if family == "close" { rng.range(4.0001, 4.3) } else { rng.range(4.05, 12.0) };
+    let x0 = Vector3::new(rng.range(-1e3, 1e3), rng.range(-1e3, 1e3), rng.range(-1e3, 1e3));
+    let mut dhat = rng.unit();
+    let horizontal = |a: f64| Vector3::new(a.cos(), a.sin(), 0.0);
+    let in_xz = |a: f64| Vector3::new(a.cos(), 0.0, a.sin());
+    let near =
+        |rng: &mut Rng, v: Vector3<f64>, spread: f64| (v + rng.unit() * rng.range(0.0, spread)).normalize();
+    let (v1, v2) = match family {
+        "random" | "close" => (rng.unit(), rng.unit()),
+        "uturn" => (near(rng, -dhat, 0.3), near(rng, -dhat, 0.3)),
+        "uturn1" => (near(rng, -dhat, 0.05), rng.unit()),
+        "uturn2" => (rng.unit(), near(rng, -dhat, 0.05)),
+        "reversed" => {
+            let v = rng.unit();
+            (v, -v)
+        }
+        "vertical" => (Vector3::z() * rng.sign(), rng.unit()),
+        "planar" => {
+            dhat = horizontal(rng.range(0.0, TAU));
+            (horizontal(rng.range(0.0, TAU)), horizontal(rng.range(0.0, TAU)))
+        }
+        "vplane" => {
+            dhat = in_xz(rng.range(0.0, TAU));
+            (in_xz(rng.range(0.0, TAU)), in_xz(rng.range(0.0, TAU)))
+        }
+        "straight" => (near(rng, dhat, 1e-3), near(rng, dhat, 1e-3)),
+        "nearvert" => {
+            let z = Vector3::z() * rng.sign();
+            (near(rng, z, 0.02), near(rng, -z, 0.02))
+        }
+        "nearcoll" => {
+            let (s1, s2) = (rng.sign(), rng.sign());
+            (near(rng, dhat * s1, 0.02), near(rng, dhat * s2, 0.02))
+        }
+        _ => return None,
+    };
+    let start = Pose::new(x0, v1).ok()?;
+    let goal = Pose::new(x0 + dhat * ratio * rv, v2).ok()?;
+    Problem::new(start, goal, vehicle).ok()
+}
