@@ -516,11 +516,8 @@ const BASIN: f64 = 1e-3;
 
 /// Whether `p` is within `radius` of root `q` in every unknown (angles modulo `2 pi`).
 fn same_root(p: &Params, q: &Params, radius: f64) -> bool {
-    (0..5).all(|i| {
-        let d = p[i] - q[i];
-        let d = if i < 4 { (d + PI).rem_euclid(TAU) - PI } else { d };
-        d.abs() < radius
-    })
+    // L first: it tells most roots apart, and needs no reduction modulo 2 pi.
+    (p[4] - q[4]).abs() < radius && (0..4).all(|i| ((p[i] - q[i] + PI).rem_euclid(TAU) - PI).abs() < radius)
 }
 
 thread_local! {

@@ -246,6 +246,94 @@ fn chords(
     ((frame.b1.v * st + n1 * (1.0 - ct)) * r1, short_chord(&frame.b2, frame, x))
 }
 
+/// Cells whose merits [`merits_of`] computes side by side.
+const LANES: usize = 4;
+
+/// What the merit of a cell needs of the frame, component by component.
+struct MeritConstants {
+    v1: [f64; 3],
+    e1: [f64; 3],
+    e2: [f64; 3],
+    v2: [f64; 3],
+    d: [f64; 3],
+    /// The final chord at `x = +-v2` is `(1 - cos t2) r e1` of the final basis, with `r` the radius
+    /// of its least inclined plane: `e1` times this radius.
+    degenerate_chord: [f64; 3],
+    law: crate::model::RadiusLaw,
+}
+
+impl MeritConstants {
+    fn new(frame: &Frame) -> Self {
+        let a = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        let b2 = &frame.b2;
+        let r = frame.vehicle.radius(sin_inclination(&b2.v.cross(&b2.e1)));
+        Self {
+            v1: a(&frame.b1.v),
+            e1: a(&frame.b1.e1),
+            e2: a(&frame.b1.e2),
+            v2: a(&b2.v),
+            d: a(&frame.d),
+            degenerate_chord: a(&(b2.e1 * r)),
+            law: frame.vehicle,
+        }
+    }
+}
+
+/// [`LANES`] cells: polar and azimuth sines and cosines, and the initial arc's radius.
+#[derive(Default)]
+struct CellLanes {
+    st: [f64; LANES],
+    ct: [f64; LANES],
+    sb: [f64; LANES],
+    cb: [f64; LANES],
+    r1: [f64; LANES],
+}
+
+/// `[f(0), .., f(LANES - 1)]`: one step of [`merits_of`] for every lane.
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> f64) -> [f64; LANES] {
+    std::array::from_fn(f)
+}
+
+/// The four types' merits of [`LANES`] cells: [`chords`] and the merit, one lane per cell, each
+/// step for all lanes at once.
+#[inline(always)]
+fn merits_of(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
+    // n1 = cos b e1 + sin b e2; x = cos t v1 + sin t n1; d1 = r1 [sin t v1 + (1 - cos t) n1].
+    let n: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| k.e1[i] * c.cb[l] + k.e2[i] * c.sb[l]));
+    let x: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| k.v1[i] * c.ct[l] + n[i][l] * c.st[l]));
+    let d1: [[f64; LANES]; 3] =
+        std::array::from_fn(|i| lanes(|l| (k.v1[i] * c.st[l] + n[i][l] * (1.0 - c.ct[l])) * c.r1[l]));
+    // The final arc's short chord from v2 to x, as `short_chord`.
+    let v = &k.v2;
+    let cos2 = lanes(|l| (v[0] * x[0][l] + v[1] * x[1][l] + v[2] * x[2][l]).clamp(-1.0, 1.0));
+    let rej: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| x[i][l] - v[i] * cos2[l]));
+    let s2 = lanes(|l| rej[0][l] * rej[0][l] + rej[1][l] * rej[1][l] + rej[2][l] * rej[2][l]);
+    let inv = lanes(|l| 1.0 / s2[l].sqrt());
+    let ux = lanes(|l| v[1] * x[2][l] - v[2] * x[1][l]);
+    let uy = lanes(|l| v[2] * x[0][l] - v[0] * x[2][l]);
+    let sin_psi = lanes(|l| ((ux[l] * ux[l] + uy[l] * uy[l]).sqrt() * inv[l]).min(1.0));
+    let r2 = lanes(|l| k.law.radius(sin_psi[l]));
+    let d2: [[f64; LANES]; 3] = std::array::from_fn(|i| {
+        lanes(|l| {
+            let chord = (v[i] * (s2[l] * inv[l]) + rej[i][l] * ((1.0 - cos2[l]) * inv[l])) * r2[l];
+            if s2[l] < 1e-24 { k.degenerate_chord[i] * (1.0 - cos2[l]) } else { chord }
+        })
+    });
+    let mut out = [[0.0f32; 4]; LANES];
+    for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
+        let w: [[f64; LANES]; 3] =
+            std::array::from_fn(|i| lanes(|l| k.d[i] - d1[i][l] * *s1 - d2[i][l] * *s2));
+        let along = lanes(|l| w[0][l] * x[0][l] + w[1][l] * x[1][l] + w[2][l] * x[2][l]);
+        let norm2 = lanes(|l| w[0][l] * w[0][l] + w[1][l] * w[1][l] + w[2][l] * w[2][l]);
+        for l in 0..LANES {
+            let m = (1.0 - along[l] * along[l] / norm2[l]) as f32;
+            out[l][t] = if along[l] > 0.0 { m } else { f32::INFINITY };
+        }
+    }
+    out
+}
+
 /// Parameters `(a, b)` of an initial-type arc (`short` or long) ending with tangent `x`.
 fn initial_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: bool) -> (f64, f64) {
     let (_, t, n) = short_arc_from_tangent(basis, frame, x);
@@ -463,30 +551,50 @@ impl<'a> Cone<'a> {
     }
 
     /// Stage 3: the merit `sin^2(angle(x, W))` of each sampled cell for the four types (infinite
-    /// where `W` is behind `x`), into `scratch.merit`. In a loop of its own: without the bound
-    /// tests' branches between them, the cells' chains of square roots and divisions overlap.
+    /// where `W` is behind `x`), into `scratch.merit`.
+    ///
+    /// The cells go [`LANES`] at a time through [`merits_of`], written lane by lane so that the
+    /// compiler turns each step into one vector instruction; where the processor has AVX2 (checked
+    /// once, at run time) the same code is compiled for it, four cells to an instruction instead of
+    /// two. Both builds do the same IEEE operations in the same order (no fused multiply-add), so
+    /// the merits, and so the seeds, are the same bits on every machine.
     fn cell_merits(&self, scratch: &mut Scratch) {
-        let frame = self.frame;
-        let v1 = frame.b1.v;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { self.cell_merits_avx2(scratch) };
+            return;
+        }
+        self.cell_merits_lanes(scratch);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn cell_merits_avx2(&self, scratch: &mut Scratch) {
+        self.cell_merits_lanes(scratch);
+    }
+
+    #[inline(always)]
+    fn cell_merits_lanes(&self, scratch: &mut Scratch) {
         let Scratch { merit, sampled, column_radius, .. } = scratch;
-        for &(j, k, index) in sampled.iter() {
-            let row = &self.tables.rows[j];
-            let n1 = self.normal(k);
-            let x = v1 * row.ct + n1 * row.st;
-            let r1 = column_radius[k].expect("set when the cell was visited");
-            let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
-            // The four types lane by lane, so that the divisions go two to an instruction.
-            let mut along = [0.0; 4];
-            let mut norm2 = [0.0; 4];
-            for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
-                let w = frame.d - d1 * *s1 - d2 * *s2;
-                along[t] = w.dot(&x);
-                norm2[t] = w.norm_squared();
+        let constants = MeritConstants::new(self.frame);
+        for chunk in sampled.chunks(LANES) {
+            // A short last chunk repeats its last cell; only the real ones are stored.
+            let cell = |l: usize| chunk[l.min(chunk.len() - 1)];
+            let mut cells = CellLanes::default();
+            for l in 0..LANES {
+                let (j, k, _) = cell(l);
+                let row = &self.tables.rows[j];
+                let (_, sb, cb) = self.tables.cols[k];
+                cells.st[l] = row.st;
+                cells.ct[l] = row.ct;
+                cells.sb[l] = sb;
+                cells.cb[l] = cb;
+                cells.r1[l] = column_radius[k].expect("set when the cell was visited");
             }
-            let cell = &mut merit[index];
-            for t in 0..4 {
-                let m = (1.0 - along[t] * along[t] / norm2[t]) as f32;
-                cell[t] = if along[t] > 0.0 { m } else { f32::INFINITY };
+            let merits = merits_of(&constants, &cells);
+            for (l, &(_, _, index)) in chunk.iter().enumerate() {
+                merit[index] = merits[l];
             }
         }
     }
@@ -721,6 +829,75 @@ fn type_index(short1: bool, short2: bool) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The merits of the vector code are those of the scalar formulas (`chords`, then
+    /// `1 - (W . x)^2 / |W|^2`), and the AVX2 build of the grid's merits is the portable one, bit
+    /// for bit.
+    #[test]
+    fn lane_merits_are_the_scalar_merits_on_every_build() {
+        use crate::model::{Pose, Problem, Vehicle};
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let tables = Tables::new(&SeedOptions::default());
+        let mut compared = 0;
+        for case in 0..200 {
+            let mut unit = || Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let (d, v1, v2) = (unit(), unit(), unit());
+            let vehicle = Vehicle::from_performance(12.0, 1.1 + next(), 9.81).unwrap();
+            let d = d * vehicle.vertical_radius() * (4.01 + 30.0 * next());
+            let start = Pose::new(Vector3::zeros(), if case == 0 { Vector3::z() } else { v1 }).unwrap();
+            let problem = Problem::new(start, Pose::new(d, v2).unwrap(), vehicle).unwrap();
+            let frame = Frame::new(&problem);
+            let Some(cone) = Cone::new(&frame, Chart::Forward, &tables) else { continue };
+            let mut scratch = Scratch::default();
+            cone.sample_cells(&mut scratch);
+            cone.cell_merits_lanes(&mut scratch);
+            for &(j, k, index) in &scratch.sampled {
+                let row = &tables.rows[j];
+                let n1 = cone.normal(k);
+                let x = frame.b1.v * row.ct + n1 * row.st;
+                let (d1, d2) = chords(&frame, &x, row.st, row.ct, &n1, cone.radius(k));
+                for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
+                    let w = frame.d - d1 * *s1 - d2 * *s2;
+                    let along = w.dot(&x);
+                    let expected = if along > 0.0 {
+                        (1.0 - along * along / w.norm_squared()) as f32
+                    } else {
+                        f32::INFINITY
+                    };
+                    let got = scratch.merit[index][t];
+                    compared += 1;
+                    assert!(
+                        got == expected || (got - expected).abs() <= 1e-6,
+                        "case {case}, cell ({j}, {k}), type {t}: lanes {got}, scalar {expected}"
+                    );
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let portable = scratch.merit.clone();
+                scratch.merit.iter_mut().for_each(|m| *m = [f32::NAN; 4]);
+                for &(_, _, index) in &scratch.sampled {
+                    scratch.merit[index] = [0.0; 4];
+                }
+                // SAFETY: the processor has AVX2, checked just above.
+                unsafe { cone.cell_merits_avx2(&mut scratch) };
+                for &(j, k, index) in &scratch.sampled {
+                    let (a, b) = (portable[index], scratch.merit[index]);
+                    assert!(
+                        a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "case {case}, cell ({j}, {k}): portable {a:?}, AVX2 {b:?}"
+                    );
+                }
+            }
+        }
+        assert!(compared > 20_000, "only {compared} merits compared");
+    }
 
     #[test]
     fn acos_upper_bounds_acos_within_2e_4() {
