@@ -22,6 +22,7 @@ use nalgebra::SMatrix;
 use nalgebra::{Matrix5, Vector3, Vector5, Vector6};
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+use super::trig::sincos4;
 use crate::model::RadiusLaw;
 
 /// Largest number of damped-Newton iterations spent on one seed.
@@ -37,16 +38,16 @@ struct ArcState {
     ca: f64,
 }
 
+/// The state of an arc with `sin` and `cos` of its turn angle `a` and plane angle `b`.
 #[inline]
-fn arc_state(basis: &ArcBasis, vehicle: &RadiusLaw, a: f64, b: f64) -> ArcState {
-    let (n, u) = basis.normals(b);
+fn arc_state(basis: &ArcBasis, vehicle: &RadiusLaw, (sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> ArcState {
+    let (n, u) = basis.normals_from(sb, cb);
     let s = sin_inclination(&u);
     let (r, dr_ds) = vehicle.radius_and_slope(s);
     // s = |u_xy| and du/db = -n, so ds/db = -(u_x n_x + u_y n_y) / s. At s = 0 (a horizontal plane)
     // the radius law has a kink; the zero subgradient is the right one-sided choice there because
     // the radius is minimal.
     let ds_db = if s > 1e-300 { -(u.x * n.x + u.y * n.y) / s } else { 0.0 };
-    let (sa, ca) = libm::sincos(a);
     ArcState { n, u, r, dr_db: dr_ds * ds_db, sa, ca }
 }
 
@@ -66,8 +67,9 @@ impl Evaluation {
     fn new(frame: &Frame, p: &Params) -> Self {
         let v1 = frame.b1.v;
         let v2 = frame.b2.v;
-        let s1 = arc_state(&frame.b1, &frame.vehicle, p[0], p[1]);
-        let s2 = arc_state(&frame.b2, &frame.vehicle, p[2], p[3]);
+        let (sin, cos) = sincos4([p[0], p[1], p[2], p[3]]);
+        let s1 = arc_state(&frame.b1, &frame.vehicle, (sin[0], cos[0]), (sin[1], cos[1]));
+        let s2 = arc_state(&frame.b2, &frame.vehicle, (sin[2], cos[2]), (sin[3], cos[3]));
         let l = p[4];
         // x1 = cos a1 v1 + sin a1 n1 ; d1 = r1 [sin a1 v1 + (1 - cos a1) n1]
         let x1 = v1 * s1.ca + s1.n * s1.sa;

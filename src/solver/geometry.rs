@@ -38,6 +38,12 @@ impl ArcBasis {
     #[inline]
     pub fn normals(&self, b: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (sb, cb) = libm::sincos(b);
+        self.normals_from(sb, cb)
+    }
+
+    /// [`ArcBasis::normals`] from `sin b` and `cos b`.
+    #[inline]
+    pub fn normals_from(&self, sb: f64, cb: f64) -> (Vector3<f64>, Vector3<f64>) {
         (self.e1 * cb + self.e2 * sb, self.e2 * cb - self.e1 * sb)
     }
 

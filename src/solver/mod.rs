@@ -39,6 +39,7 @@
 mod closure;
 mod geometry;
 mod seed;
+mod trig;
 pub mod verify;
 
 use std::f64::consts::{PI, TAU};
