@@ -8,9 +8,14 @@
 //!    for the final arc).
 //! 2. [`closure`]: each seed is polished by damped Newton on the closure equations written in
 //!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
-//!    actually converged to, whatever type its seed was for.
+//!    actually converged to, whatever type its seed was for. A seed whose iterate enters the basin
+//!    of a root already found ([`BASIN`]) is dropped there.
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
-//!    count. For each type the shortest verified root is reported.
+//!    count. For each type the shortest verified root is reported; [`plan_with_roots_until`] also
+//!    keeps every distinct one ([`Roots`]).
+//!
+//! The arc geometry that seeding and polishing share (the scaled [`geometry::Frame`], the bases of
+//! plane angles) is in [`geometry`].
 //!
 //! All of it happens in the problem's start-relative frame ([`Problem::relative_to_start`]): the
 //! answer cannot depend on where the problem sits, and the geometry is as exact far from the
@@ -30,7 +35,7 @@
 //! - Collinear configurations (both directions along the start-goal line): every plane through
 //!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
 //!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) are
-//!   searched at [`SeedOptions::near_collinear`] density, about 0.4 ms per plan.
+//!   searched at [`SeedOptions::near_collinear`] density, about 0.3 ms per plan.
 //! - Far goals (beyond about 40 `r_v`): the straight-line guess seeds every type; the service
 //!   accepts up to 1e7 `r_v` ([`crate::model::MAX_DISTANCE_RATIO`]).
 //! - A type may have no root although the existence check passes: it is reported as

@@ -74,7 +74,7 @@ impl SeedOptions {
     /// in narrow valleys of the merit, whose positions move a long way with the perturbation: at
     /// twice the default density 8 of 2000 near-collinear type-cases still lost a type or found a
     /// root up to 99 m longer than this search; against a search twice as dense again, this one
-    /// lost none of 1600 and found 2 roots longer (by 0.81 m and 0.09 m). It costs about 0.4 ms
+    /// lost none of 1600 and found 2 roots longer (by 0.81 m and 0.09 m). It costs about 0.3 ms
     /// per plan.
     pub fn near_collinear() -> Self {
         Self {
