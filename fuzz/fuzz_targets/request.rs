@@ -81,29 +81,22 @@ fn check_plan(req: &PlanRequest, format: Format, out: &[u8]) {
     let mut shortest: Option<(f64, String)> = None;
     for candidate in plan["candidates"].as_array().expect("candidates") {
         if candidate["found"] != Value::Bool(true) {
+            assert!(candidate.get("roots").is_none(), "{}: roots without a path", candidate["id"]);
             continue;
         }
-        let point = |v: &Value| -> [f64; 3] { serde_json::from_value(v.clone()).expect("a point") };
-        let (initial, straight, last) =
-            (&candidate["initial_turn"], &candidate["straight"], &candidate["final_turn"]);
-        assert_eq!(point(&initial["start"]), start, "{}: starts at the start", candidate["id"]);
-        assert_eq!(point(&last["end"]), goal, "{}: ends at the goal", candidate["id"]);
-        assert_eq!(point(&initial["end"]), point(&straight["start"]), "initial arc meets the line");
-        assert_eq!(point(&straight["end"]), point(&last["start"]), "the line meets the final arc");
-        let length = candidate["length"].as_f64().expect("length");
-        let pieces: f64 =
-            [initial, straight, last].iter().map(|p| p["length"].as_f64().expect("a piece")).sum();
-        assert!(
-            (length - pieces).abs() <= 1e-9 * length,
-            "{}: length {length} != pieces {pieces}",
-            candidate["id"]
-        );
-        assert!(
-            length >= distance * (1.0 - 1e-12),
-            "{}: {length} m is shorter than the {distance} m line",
-            candidate["id"]
-        );
         let id = candidate["id"].as_str().expect("id").to_owned();
+        let length = check_path(candidate, &id, start, goal, distance);
+        // With all_roots: every root a path of the poses, shortest first, the first the candidate's.
+        if let Some(roots) = candidate.get("roots") {
+            let roots = roots.as_array().expect("roots");
+            let lengths: Vec<f64> = roots
+                .iter()
+                .enumerate()
+                .map(|(i, r)| check_path(r, &format!("{id} root {i}"), start, goal, distance))
+                .collect();
+            assert_eq!(lengths.first(), Some(&length), "{id}: the first root is the candidate");
+            assert!(lengths.windows(2).all(|w| w[0] <= w[1]), "{id}: roots not shortest first: {lengths:?}");
+        }
         if shortest.as_ref().is_none_or(|(l, _)| length < *l) {
             shortest = Some((length, id));
         }
@@ -115,4 +108,21 @@ fn check_plan(req: &PlanRequest, format: Format, out: &[u8]) {
             "optimal is the shortest"
         );
     }
+}
+
+/// A found candidate's or a root's path holds together: it starts at the start and ends at the
+/// goal, its pieces join and add up to its length, and it is no shorter than the straight line.
+/// Returns its length.
+fn check_path(path: &Value, id: &str, start: [f64; 3], goal: [f64; 3], distance: f64) -> f64 {
+    let point = |v: &Value| -> [f64; 3] { serde_json::from_value(v.clone()).expect("a point") };
+    let (initial, straight, last) = (&path["initial_turn"], &path["straight"], &path["final_turn"]);
+    assert_eq!(point(&initial["start"]), start, "{id}: starts at the start");
+    assert_eq!(point(&last["end"]), goal, "{id}: ends at the goal");
+    assert_eq!(point(&initial["end"]), point(&straight["start"]), "{id}: initial arc meets the line");
+    assert_eq!(point(&straight["end"]), point(&last["start"]), "{id}: the line meets the final arc");
+    let length = path["length"].as_f64().expect("length");
+    let pieces: f64 = [initial, straight, last].iter().map(|p| p["length"].as_f64().expect("a piece")).sum();
+    assert!((length - pieces).abs() <= 1e-9 * length, "{id}: length {length} != pieces {pieces}");
+    assert!(length >= distance * (1.0 - 1e-12), "{id}: {length} m is shorter than the {distance} m line");
+    length
 }
