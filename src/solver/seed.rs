@@ -396,6 +396,10 @@ pub(crate) fn seeds(
         (0..4).filter(|&t| minimum[t]).fold(0u8, |bits, t| bits | 1 << t)
     }));
     cone.pick_seeds(forward, chart, opts, &mut scratch, out);
+    // Back to all infinite for the next search: cheaper than filling the grid anew.
+    for &(_, _, index) in &scratch.sampled {
+        scratch.merit[index] = [f32::INFINITY; 4];
+    }
     SCRATCH.set(scratch);
 }
 
@@ -467,8 +471,12 @@ impl<'a> Cone<'a> {
         let phi = de2.atan2(de1).rem_euclid(TAU);
         let spread = de1.hypot(de2);
         let Scratch { merit, sampled, column_dots, column_radius, .. } = scratch;
-        merit.clear();
-        merit.resize(self.grid.cells(), [f32::INFINITY; 4]);
+        // Every cell is infinite between searches (`seeds` resets the ones it sampled), so only a
+        // larger table needs new cells.
+        let cells = self.grid.cells();
+        if merit.len() < cells {
+            merit.resize(cells, [f32::INFINITY; 4]);
+        }
         sampled.clear();
         let v2 = frame.b2.v;
         // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`;
@@ -724,6 +732,7 @@ pub(crate) fn straight_line_seeds(
 /// Buffers of [`seeds`], kept per thread between plans.
 #[derive(Default)]
 struct Scratch {
+    /// The merit grid ([`Grid`]), all infinite between searches.
     merit: Vec<[f32; 4]>,
     /// `(row, column, index in the grid)` of every sampled cell.
     sampled: Vec<(usize, usize, usize)>,
@@ -740,22 +749,24 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 
-/// Layout of the merit grids: polar rows `lo..rows.len()` of varying width, row after row, the
-/// four types side by side in each cell; cells outside the cone are never sampled (infinite).
+/// Layout of the merit grid: every row of the tables (of varying width), row after row, the four
+/// types side by side in each cell; the search uses rows `lo..rows.len()`, and cells it does not
+/// sample (outside the cone) stay infinite.
 struct Grid<'a> {
     rows: &'a [Row],
     lo: usize,
 }
 
 impl Grid<'_> {
+    /// Cells up to the end of the last row searched.
     fn cells(&self) -> usize {
         let last = self.rows[self.rows.len() - 1];
-        last.offset + last.width - self.rows[self.lo].offset
+        last.offset + last.width
     }
 
     #[inline]
     fn index(&self, j: usize, k: usize) -> usize {
-        self.rows[j].offset - self.rows[self.lo].offset + k
+        self.rows[j].offset + k
     }
 
     /// For each of the four types, whether cell `(j, k)` (at `index`) is no worse than every
