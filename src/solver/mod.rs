@@ -526,6 +526,18 @@ fn same_root(p: &Params, q: &Params, radius: f64) -> bool {
     (p[4] - q[4]).abs() < radius && (0..4).all(|i| ((p[i] - q[i] + PI).rem_euclid(TAU) - PI).abs() < radius)
 }
 
+/// Uniform numbers in `[0, 1)` from a xorshift64 generator seeded with `state` (not 0), for the
+/// solver's unit tests.
+#[cfg(test)]
+pub(crate) fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 thread_local! {
     static SEEDS: std::cell::Cell<[Vec<seed::Seed>; 4]> = std::cell::Cell::new(Default::default());
 }

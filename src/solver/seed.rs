@@ -847,13 +847,7 @@ mod tests {
     #[test]
     fn lane_merits_are_the_scalar_merits_on_every_build() {
         use crate::model::{Pose, Problem, Vehicle};
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::solver::uniform(0x9e37_79b9_7f4a_7c15u64);
         let tables = Tables::new(&SeedOptions::default());
         let mut compared = 0;
         for case in 0..200 {

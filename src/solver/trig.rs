@@ -79,13 +79,7 @@ mod tests {
     #[test]
     fn sincos4_agrees_with_libm() {
         let mut worst = 0.0f64;
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::solver::uniform(0x853c_49e6_748f_ea9bu64);
         let mut check = |x: [f64; 4]| {
             let (s, c) = sincos4(x);
             for i in 0..4 {
