@@ -420,15 +420,17 @@ fn plan_local(
         }
         Some(d) => d.check(),
     };
-    // The seed lists are kept per thread between plans, so planning does not allocate for them.
-    let mut seeds = SEEDS.take();
-    seeds.iter_mut().for_each(Vec::clear);
-    let result = search(original, problem, &frame, &reversed, options, &check, &mut seeds, roots);
-    SEEDS.set(seeds);
+    // The seed lists and the roots found are kept per thread between plans, so planning does not
+    // allocate for them.
+    let mut buffers = BUFFERS.take();
+    buffers.seeds.iter_mut().for_each(Vec::clear);
+    buffers.found.clear();
+    let result = search(original, problem, &frame, &reversed, options, &check, &mut buffers, roots);
+    BUFFERS.set(buffers);
     result
 }
 
-/// Seeds, polishes, builds and verifies: the plan of [`plan_local`] with its seed lists.
+/// Seeds, polishes, builds and verifies: the plan of [`plan_local`] with its buffers.
 #[allow(clippy::too_many_arguments)]
 fn search(
     original: &Problem,
@@ -437,9 +439,10 @@ fn search(
     reversed: &Frame,
     options: &SeedOptions,
     check: &impl Fn(Option<usize>) -> Result<(), Stopped>,
-    seeds: &mut [Vec<seed::Seed>; 4],
+    buffers: &mut Buffers,
     mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
+    let Buffers { seeds, found } = buffers;
     let tables = seed::Tables::for_options(options);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
     check(None)?;
@@ -451,9 +454,9 @@ fn search(
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
-    // Every root converged to so far: a seed whose iterate comes within [`BASIN`] of one is
-    // heading for it and is dropped there, before its last iterations, its build and its check.
-    let mut found: Vec<Params> = Vec::with_capacity(seeds.iter().map(Vec::len).sum());
+    // `found` holds every root converged to so far: a seed whose iterate comes within [`BASIN`] of
+    // one is heading for it and is dropped there, before its last iterations, its build and its
+    // check.
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
@@ -538,8 +541,17 @@ pub(crate) fn uniform(mut state: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// What [`search`] fills and empties on every plan, kept per thread.
+#[derive(Default)]
+struct Buffers {
+    /// The seeds of each type.
+    seeds: [Vec<seed::Seed>; 4],
+    /// Every root converged to so far in the plan.
+    found: Vec<Params>,
+}
+
 thread_local! {
-    static SEEDS: std::cell::Cell<[Vec<seed::Seed>; 4]> = std::cell::Cell::new(Default::default());
+    static BUFFERS: std::cell::Cell<Buffers> = std::cell::Cell::new(Buffers::default());
 }
 
 /// Directions closer than this (norm of the cross product) to the start-goal line count as on it.
