@@ -20,10 +20,8 @@ mod families;
 
 use std::time::{Duration, Instant};
 
-use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use csc3d::solver::{SeedOptions, plan, plan_with};
-use families::{FAMILIES, Rng, case};
-use nalgebra::Vector3;
+use families::{FAMILIES, Rng, case, figure4};
 
 /// Timings per case; the fastest counts (the others carry interrupts and cache misses).
 const TIMINGS: usize = 5;
@@ -37,15 +35,6 @@ fn fastest(runs: usize, mut f: impl FnMut()) -> Duration {
         })
         .min()
         .unwrap_or_default()
-}
-
-/// The paper's example (the first reference case).
-fn figure4() -> Problem {
-    let vehicle = Vehicle::from_performance(15.0, 1.2002, STANDARD_GRAVITY).expect("valid vehicle");
-    let start = Pose::new(Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3, 1.0, 0.2)).expect("valid pose");
-    let goal = Pose::new(Vector3::new(300.0, 400.0, 500.0), Vector3::new(0.827, -0.3678, 0.4252))
-        .expect("valid pose");
-    Problem::new(start, goal, vehicle).expect("valid problem")
 }
 
 /// What one family's run found: (lost, longer, slowest case / figure 4).

@@ -52,6 +52,15 @@ impl Rng {
     }
 }
 
+/// The paper's example (Figure 4), the baseline the families are timed against.
+pub fn figure4() -> Problem {
+    let vehicle = Vehicle::from_performance(15.0, 1.2002, STANDARD_GRAVITY).expect("valid vehicle");
+    let start = Pose::new(Vector3::zeros(), Vector3::new(0.3, 1.0, 0.2)).expect("valid pose");
+    let goal = Pose::new(Vector3::new(300.0, 400.0, 500.0), Vector3::new(0.827, -0.3678, 0.4252))
+        .expect("valid pose");
+    Problem::new(start, goal, vehicle).expect("valid problem")
+}
+
 /// One case of `family`, or `None` for an unknown family.
 pub fn case(family: &str, rng: &mut Rng) -> Option<Problem> {
     let vehicle =
