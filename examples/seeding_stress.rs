@@ -6,14 +6,15 @@
 //! ```
 //!
 //! Families (see `support/families.rs`): `random`, `close`, `uturn`, `uturn1`, `uturn2`,
-//! `reversed`, `vertical`, `planar`, `vplane`, `straight`, `nearvert`, `nearcoll`; `all` runs
+//! `reversed`, `vertical`, `planar`, `vplane`, `straight`, `nearvert`, `nearcoll`, `nearcoll5`; `all` runs
 //! every one. For every case and type it reports where the dense search found a type the default
 //! did not, or a root more than 1e-6 m shorter. Each case's plan time is the fastest of
 //! [`TIMINGS`] runs; the family's mean, 99th percentile and slowest case are printed in
 //! microseconds and as multiples of the paper's example (fastest of 200 runs, timed before each
 //! family). The figures quoted in the solver's docs and in BENCHMARKS.md come from this tool (500
-//! cases per family, seed 42). Near-collinear problems are themselves planned at a high density;
-//! compare those with `DENSE_SCALE=2`. `TIME_ONLY=1` skips the dense search (for profiling).
+//! cases per family, seed 42). `DENSE_SCALE=2` doubles the dense search's density again (the
+//! near-collinear figures in BENCHMARKS.md use it). `TIME_ONLY=1` skips the dense search (for
+//! profiling).
 
 #[path = "support/families.rs"]
 mod families;

@@ -6,7 +6,8 @@
 //! the other end), `uturn1` / `uturn2` (start / goal only), `reversed` (v2 = -v1), `vertical`
 //! (vertical start), `planar` (horizontal), `vplane` (a vertical plane), `straight` (nearly the
 //! straight-line configuration), `nearvert`, `nearcoll` (both within about a degree of the line,
-//! either way).
+//! either way), `nearcoll5` (both within about 4.6 degrees, still under the solver's 5-degree
+//! near-collinear threshold).
 
 #![allow(dead_code)]
 
@@ -16,9 +17,20 @@ use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use nalgebra::Vector3;
 
 /// Every family, in the order the stress test reports them.
-pub const FAMILIES: [&str; 12] = [
-    "random", "close", "uturn", "uturn1", "uturn2", "reversed", "vertical", "planar", "vplane", "straight",
-    "nearvert", "nearcoll",
+pub const FAMILIES: [&str; 13] = [
+    "random",
+    "close",
+    "uturn",
+    "uturn1",
+    "uturn2",
+    "reversed",
+    "vertical",
+    "planar",
+    "vplane",
+    "straight",
+    "nearvert",
+    "nearcoll",
+    "nearcoll5",
 ];
 
 /// SplitMix64, as in the tests.
@@ -99,6 +111,11 @@ pub fn case(family: &str, rng: &mut Rng) -> Option<Problem> {
         "nearcoll" => {
             let (s1, s2) = (rng.sign(), rng.sign());
             (near(rng, dhat * s1, 0.02), near(rng, dhat * s2, 0.02))
+        }
+        "nearcoll5" => {
+            // atan(0.08) = 4.6 degrees at most off the line.
+            let (s1, s2) = (rng.sign(), rng.sign());
+            (near(rng, dhat * s1, 0.08), near(rng, dhat * s2, 0.08))
         }
         _ => return None,
     };

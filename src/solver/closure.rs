@@ -103,6 +103,12 @@ impl Evaluation {
     }
 }
 
+/// Largest component of the closure residual at `p`.
+#[cfg(test)]
+pub(crate) fn residual_norm(frame: &Frame, p: &Params) -> f64 {
+    residual(frame, p).amax()
+}
+
 /// Residual of the closure equations at `p`.
 #[cfg(test)]
 fn residual(frame: &Frame, p: &Params) -> Vector6<f64> {
@@ -206,10 +212,14 @@ pub(crate) struct Root {
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
 /// dividing by zero.
+///
+/// With `accelerate`, each step gets a second-order correction along it ([`accelerated`]); near a
+/// collinear configuration the roots lie in long, curved valleys where plain steps only creep.
 pub(crate) fn polish_unless(
     frame: &Frame,
     mut p: Params,
     free: [bool; 5],
+    accelerate: bool,
     abandon: impl Fn(&Params) -> bool,
 ) -> Option<Root> {
     let jacobian = |e: &Evaluation| {
@@ -242,10 +252,17 @@ pub(crate) fn polish_unless(
             for i in 0..5 {
                 damped[(i, i)] += lambda * (normal[(i, i)] + 1e-9);
             }
-            let Some(step) = solve_spd(&damped, &(-gradient)) else {
+            let Some(mut step) = solve_spd(&damped, &(-gradient)) else {
                 lambda *= 10.0;
                 continue;
             };
+            if accelerate {
+                let Some(accelerated) = accelerated(frame, &p, &res, &jac, &damped, &step) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                step = accelerated;
+            }
             let trial = p + step;
             // The Jacobian is only needed where a trial is accepted and has not converged.
             let evaluation = Evaluation::new(frame, &trial);
@@ -272,6 +289,41 @@ pub(crate) fn polish_unless(
         }
     }
     frame.converged(&res).then(|| root(p, &res, MAX_ITERATIONS))
+}
+
+/// Fraction of a step at which [`accelerated`] measures the residual's second derivative along a step.
+const GEODESIC_PROBE: f64 = 0.1;
+
+/// `step` with geodesic acceleration (Transtrum and Sethna, "Improvements to the
+/// Levenberg-Marquardt algorithm for nonlinear least-squares minimization", 2012): the residual's
+/// second derivative along the step, `r_vv`, measured by finite differences from one more
+/// evaluation, gives the correction `a = -(damped)^-1 J^T r_vv`, and the step becomes
+/// `step + a / 2`, which follows a curved valley instead of leaving it along its tangent. `None`
+/// if the damped normal matrix is not positive definite. The caller still accepts the step only if
+/// it lowers the cost.
+///
+/// Measured on 500 near-collinear configurations (`DENSE_SCALE=2 seeding_stress nearcoll 500`):
+/// without it, 3 roots longer than the dense search's (one by 0.09 m), because seeds in a valley
+/// ran out of iterations; with it, none. Elsewhere it costs an evaluation per step for little
+/// gain, so only near-collinear problems use it.
+fn accelerated(
+    frame: &Frame,
+    p: &Params,
+    res: &Vector6<f64>,
+    jac: &[(Vector3<f64>, Vector3<f64>); 5],
+    damped: &Matrix5<f64>,
+    step: &Vector5<f64>,
+) -> Option<Vector5<f64>> {
+    let h = GEODESIC_PROBE;
+    let probe = Evaluation::new(frame, &(p + step * h)).residual;
+    let mut along = Vector6::zeros();
+    for ((top, bottom), s) in jac.iter().zip(step.iter()) {
+        along += Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z) * *s;
+    }
+    let second = ((probe - res) / h - along) * (2.0 / h);
+    let (_, gradient) = normal_equations(jac, &second);
+    let correction = solve_spd(damped, &(-gradient))?;
+    Some(step + correction * 0.5)
 }
 
 #[cfg(test)]

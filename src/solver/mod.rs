@@ -9,7 +9,8 @@
 //! 2. [`closure`]: each seed is polished by damped Newton on the closure equations written in
 //!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
 //!    actually converged to, whatever type its seed was for. A seed whose iterate enters the basin
-//!    of a root already found ([`BASIN`]) is dropped there.
+//!    of a root already found ([`BASIN`]) is dropped there. Near-collinear problems, whose roots
+//!    sit in long curved valleys, are polished with geodesic acceleration.
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
 //!    count. For each type the shortest verified root is reported; [`plan_with_roots_until`] also
 //!    keeps every distinct one ([`Roots`]).
@@ -34,8 +35,10 @@
 //!   reported for two types (the goal straight behind with the same heading: all four).
 //! - Collinear configurations (both directions along the start-goal line): every plane through
 //!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
-//!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) are
-//!   searched at [`SeedOptions::near_collinear`] density, about 0.3 ms per plan.
+//!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) break the
+//!   continuum into isolated roots in narrow valleys beside it: their seeds also come from following
+//!   the collinear problem's continuum plane by plane ([`seed::collinear_seeds`]), and their seeds
+//!   are polished with geodesic acceleration, which follows the valleys.
 //! - Far goals (beyond about 40 `r_v`): the straight-line guess seeds every type; the service
 //!   accepts up to 1e7 `r_v` ([`crate::model::MAX_DISTANCE_RATIO`]).
 //! - A type may have no root although the existence check passes: it is reported as
@@ -301,9 +304,9 @@ impl Plan {
     }
 }
 
-/// Plans the four CSC candidates for `problem` with the default [`SeedOptions`], or the denser
-/// [`SeedOptions::near_collinear`] when both directions are within [`NEAR_COLLINEAR_ANGLE`] of the
-/// start-goal line.
+/// Plans the four CSC candidates for `problem` with the default [`SeedOptions`]; when both
+/// directions are within [`NEAR_COLLINEAR_ANGLE`] of the start-goal line, the collinear
+/// continuum's seeds are added and polishing is accelerated (see the module's degenerate inputs).
 ///
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
@@ -367,13 +370,7 @@ fn plan_checked(
     deadline: Option<&Deadline>,
     roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
-    let local = problem.relative_to_start();
-    let options = if off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin() {
-        SeedOptions::near_collinear()
-    } else {
-        SeedOptions::default()
-    };
-    plan_local(problem, &local, &options, deadline, roots)
+    plan_local(problem, &problem.relative_to_start(), &SeedOptions::default(), deadline, roots)
 }
 
 /// Seeds polished between two looks at the deadline's clock; the cancellation flag is looked at
@@ -423,7 +420,7 @@ fn plan_local(
     // The seed lists and the roots found are kept per thread between plans, so planning does not
     // allocate for them.
     let mut buffers = BUFFERS.take();
-    buffers.seeds.iter_mut().for_each(Vec::clear);
+    buffers.seeds.iter_mut().chain(buffers.continuum.iter_mut()).for_each(Vec::clear);
     buffers.found.clear();
     let result = search(original, problem, &frame, &reversed, options, &check, &mut buffers, roots);
     BUFFERS.set(buffers);
@@ -442,7 +439,7 @@ fn search(
     buffers: &mut Buffers,
     mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
-    let Buffers { seeds, found } = buffers;
+    let Buffers { seeds, continuum, found } = buffers;
     let tables = seed::Tables::for_options(options);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
     check(None)?;
@@ -450,7 +447,11 @@ fn search(
     seed::seeds(reversed, frame, seed::Chart::ReversedLoopCap, options, &tables, seeds);
     check(None)?;
     let off_line = off_line(problem);
-    seed::straight_line_seeds(frame, options, off_line <= NEAR_COLLINEAR_ANGLE.sin(), seeds);
+    let near_collinear = off_line <= NEAR_COLLINEAR_ANGLE.sin();
+    seed::straight_line_seeds(frame, options, near_collinear, seeds);
+    if near_collinear {
+        seed::collinear_seeds(frame, options, continuum);
+    }
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
@@ -460,7 +461,7 @@ fn search(
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
-    for (i, seed) in seeds.iter().flatten().enumerate() {
+    for (i, seed) in seeds.iter().chain(continuum.iter()).flatten().enumerate() {
         check(Some(i))?;
         let planar = collinear.then(|| {
             // Every plane through the common line carries a 2D solution (a continuum of roots);
@@ -469,10 +470,11 @@ fn search(
             for b in [1, 3] {
                 p[b] = if p[b].cos() >= 0.0 { 0.0 } else { PI };
             }
-            polish_unless(frame, p, [true, false, true, false, true], |_| false)
+            polish_unless(frame, p, [true, false, true, false, true], near_collinear, |_| false)
         });
-        let polished =
-            polish_unless(frame, seed.p, [true; 5], |p| found.iter().any(|q| same_root(p, q, BASIN)));
+        let polished = polish_unless(frame, seed.p, [true; 5], near_collinear, |p| {
+            found.iter().any(|q| same_root(p, q, BASIN))
+        });
         if let Some(root) = &polished {
             found.push(root.p);
         }
@@ -546,6 +548,9 @@ pub(crate) fn uniform(mut state: u64) -> impl FnMut() -> f64 {
 struct Buffers {
     /// The seeds of each type.
     seeds: [Vec<seed::Seed>; 4],
+    /// The seeds of each type from the collinear continuum (near-collinear problems only),
+    /// polished after all the others.
+    continuum: [Vec<seed::Seed>; 4],
     /// Every root converged to so far in the plan.
     found: Vec<Params>,
 }

@@ -297,8 +297,8 @@ fn vertical_plane_configurations_agree_with_a_dense_search() {
 fn near_collinear_configurations_agree_with_a_twice_denser_search() {
     // Both directions within about a degree of the start-goal line, forwards or backwards (facing,
     // behind, nearly straight): the collinear continuum of roots breaks up into isolated roots in
-    // narrow valleys. Such problems get SeedOptions::near_collinear, which is as dense as the other
-    // tests' reference, so the reference here is twice as dense again.
+    // narrow valleys, which the solver seeds by following the collinear continuum. The reference
+    // is twice as dense again as the other tests' (SeedOptions::near_collinear).
     let reference =
         SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
     let mut rng = Rng(11);
