@@ -28,6 +28,21 @@ use crate::model::RadiusLaw;
 /// Largest number of damped-Newton iterations spent on one seed.
 pub const MAX_ITERATIONS: usize = 60;
 
+/// A seed whose cost (squared residual) has not fallen below [`STALL_FACTOR`] times what it was
+/// this many iterations earlier, once it has run twice as many, has stalled: it is dropped.
+///
+/// Near a collinear configuration, seeds that land on the floor of a valley between roots slide
+/// along it for all [`MAX_ITERATIONS`] without converging (13 of the 44 seeds of the slowest
+/// near-collinear case ran all 60, two thirds of its time), while a seed on its way to a root
+/// at least halves its cost every few iterations, even in a valley. Checked with `seeding_stress`
+/// on every family (500 cases each, and the near-collinear ones against the search at twice the
+/// dense density): no type lost, no root longer; the slowest case fell from 101x to 75x the
+/// paper's example. A window of 5 iterations lost a root in `uturn2` (2.7 m longer).
+pub const STALL_WINDOW: usize = 10;
+
+/// See [`STALL_WINDOW`].
+pub const STALL_FACTOR: f64 = 0.5;
+
 /// One arc at given angles: what the residual and the Jacobian need.
 struct ArcState {
     n: Vector3<f64>,
@@ -205,7 +220,8 @@ pub(crate) struct Root {
 }
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
-/// or as soon as an accepted iterate satisfies `abandon` (used to stop a seed that has entered
+/// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (used to
+/// stop a seed that has entered
 /// the basin of a root already found). The unknowns where `free` is false are held at their seed
 /// values (used to keep both arcs in one chosen plane).
 ///
@@ -244,7 +260,14 @@ pub(crate) fn polish_unless(
     let mut jac = jacobian(&first);
     let mut cost = res.norm_squared();
     let mut lambda = 1e-6;
+    // The cost at the start of the last STALL_WINDOW iterations, oldest at `iteration % window`.
+    let mut earlier = [f64::INFINITY; STALL_WINDOW];
     for iteration in 0..MAX_ITERATIONS {
+        let slot = iteration % STALL_WINDOW;
+        if iteration >= 2 * STALL_WINDOW && cost > STALL_FACTOR * earlier[slot] {
+            return None;
+        }
+        earlier[slot] = cost;
         let (normal, gradient) = normal_equations(&jac, &res);
         let mut improved = false;
         for _ in 0..12 {
