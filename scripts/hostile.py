@@ -12,7 +12,7 @@ Scenarios, each printing its figures and failing with what it measured:
                 routes under load: /readyz is 503 within 100 ms (with a drain delay), every request
                 sent completes, exit 0 within delay + grace + 1 s (delay 1 s, then the default 0)
   flood         32 connections flood the most expensive valid requests: /healthz p99 < 50 ms and
-                the paper's example is still answered; with a 1 ms timeout an expensive plan is a
+                the paper's example is still answered; with a 0.1 ms timeout an expensive plan is a
                 503 problem and its CPU work stops (CPU time measured)
   amplification a 1 MB unknown key is a 422 of at most 16 KB
 
@@ -40,14 +40,22 @@ FIGURE4 = {
     "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
     "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
 }
-# Near-collinear and reversed (a U-turn along the line): the slowest of 300 such configurations
-# probed (the dense seeding of the costliest family), about 5 ms of solver time, 100x the
-# paper's example over HTTP.
+# Near-collinear with opposite headings (the start heads away from the goal, which heads back):
+# the slowest plan of the 5 000 configurations that `seeding_stress` draws from its costliest
+# families (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each, seed 42; it is nearcoll case
+# 480), about 0.7 ms of solver time, 90x the paper's example.
 NEAR_COLLINEAR = {
-    "start": {"position": [0, 0, 0], "direction": [1, 0.00017775465459645678, -0.0012487253275626148]},
-    "goal": {"position": [386.66976627761863, 0, 0], "direction": [-1, 0.0010939053711089062, 2.993594127103876e-05]},
-    "vehicle": {"horizontal_turn_radius": 30, "vertical_turn_radius": 90},
+    "start": {"position": [0, 0, 0], "direction": [-0.8114296956672175, 0.58168578844542, -0.05677580919755219]},
+    "goal": {
+        "position": [-320.8484113839874, 231.6847093358498, -19.619932904189245],
+        "direction": [0.8100241427717116, -0.5843088875050644, 0.04943695085204631],
+    },
+    "vehicle": {"horizontal_turn_radius": 38.55727965852146, "vertical_turn_radius": 60.51589210102087},
 }
+# A request timeout well below that plan's solver time: the solver looks at the deadline between
+# the seeding's charts and before each seed, so some of the plan runs past any timeout.
+SHORT_TIMEOUT = "0.0001"
+
 # The costliest request the default limits allow: 100 waypoints, every direction free.
 EXPENSIVE_ROUTE = {
     "waypoints": [{"position": [600.0 * i, 300.0 * (i % 2), 20.0 * (i % 3)]} for i in range(100)],
@@ -394,12 +402,12 @@ def flood(binary: str) -> None:
         check(len(ok) == len(plans), f"the paper's example meanwhile: {len(ok)}/{len(plans)} answered 200, p99 {p99(ok):.1f} ms")
     finally:
         server.stop()
-    # A 1 ms timeout: the expensive plan is a 503 and its work stops. CPU time per request, less
+    # A 0.1 ms timeout: the expensive plan is a 503 and its work stops. CPU time per request, less
     # that of a request refused before any solving (the HTTP and validation overhead), with the
     # timeout against without.
     too_close = dict(NEAR_COLLINEAR, goal={"position": [100, 0, 0], "direction": [1, 0, 0]})
     cpu = {}
-    for timeout in ["10", "0.001"]:
+    for timeout in ["10", SHORT_TIMEOUT]:
         server = Server(binary, "--request-timeout", timeout)
         try:
 
@@ -411,21 +419,21 @@ def flood(binary: str) -> None:
             _, overhead = cpu_ms(too_close)
             statuses, total = cpu_ms(NEAR_COLLINEAR)
             cpu[timeout] = total - overhead
-            if timeout == "0.001":
+            if timeout == SHORT_TIMEOUT:
                 status, body = server.request("POST", "/v1/plan", NEAR_COLLINEAR)
                 problem = json.loads(body)
                 check(
                     statuses.count(503) >= 190 and problem.get("type") == "/problems/timeout",
-                    f"with --request-timeout 0.001: {statuses.count(503)}/200 near-collinear plans are a 503 {problem.get('type')}",
+                    f"with --request-timeout {SHORT_TIMEOUT}: {statuses.count(503)}/200 near-collinear plans are a 503 {problem.get('type')}",
                 )
             else:
                 check(statuses.count(200) == 200, "with the default timeout all 200 near-collinear plans succeed")
         finally:
             server.stop()
     check(
-        cpu["0.001"] < 1.5 and cpu["0.001"] < 0.6 * cpu["10"],
+        cpu[SHORT_TIMEOUT] < 0.6 * cpu["10"],
         f"solver CPU per near-collinear request (less the overhead of a refused one): {cpu['10']:.2f} ms to "
-        f"completion, {cpu['0.001']:.2f} ms with the 1 ms timeout (the solve stops at its deadline)",
+        f"completion, {cpu[SHORT_TIMEOUT]:.2f} ms with the {float(SHORT_TIMEOUT) * 1000:g} ms timeout (the solve stops at its deadline)",
     )
 
 
