@@ -162,6 +162,12 @@ fn normal_equations(
     (normal, gradient)
 }
 
+/// `J^T r` alone, as [`normal_equations`] computes it.
+fn gradient(jac: &[(Vector3<f64>, Vector3<f64>); 5], r: &Vector6<f64>) -> Vector5<f64> {
+    let (r_top, r_bottom) = (Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
+    Vector5::from_fn(|i, _| jac[i].0.dot(&r_top) + jac[i].1.dot(&r_bottom))
+}
+
 /// Solves `a x = b` for a symmetric positive definite 5x5 `a` by `L D L^T` factorisation, or
 /// `None` if `a` is not positive definite to working precision.
 ///
@@ -344,8 +350,7 @@ fn accelerated(
         along += Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z) * *s;
     }
     let second = ((probe - res) / h - along) * (2.0 / h);
-    let (_, gradient) = normal_equations(jac, &second);
-    let correction = solve_spd(damped, &(-gradient))?;
+    let correction = solve_spd(damped, &(-gradient(jac, &second)))?;
     Some(step + correction * 0.5)
 }
 
