@@ -36,9 +36,10 @@
 //! - Collinear configurations (both directions along the start-goal line): every plane through
 //!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
 //!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) break the
-//!   continuum into isolated roots in narrow valleys beside it: their seeds also come from following
-//!   the collinear problem's continuum plane by plane ([`seed::collinear_seeds`]), and their seeds
-//!   are polished with geodesic acceleration, which follows the valleys.
+//!   continuum into isolated roots in narrow valleys beside it. With opposite headings (one forwards
+//!   along the line, one backwards) seeds also come from following the collinear problem's
+//!   continuum plane by plane ([`seed::collinear_seeds`]); every near-collinear seed is polished
+//!   with geodesic acceleration, which follows the valleys.
 //! - Far goals (beyond about 40 `r_v`): the straight-line guess seeds every type; the service
 //!   accepts up to 1e7 `r_v` ([`crate::model::MAX_DISTANCE_RATIO`]).
 //! - A type may have no root although the existence check passes: it is reported as
