@@ -761,7 +761,8 @@ pub(crate) fn collinear_seeds(frame: &Frame, opts: &SeedOptions, out: &mut [Vec<
     if s1 == s2 {
         return;
     }
-    let mut found: Vec<(f64, usize)> = Vec::new();
+    // The minima along the planes, on the stack: a plan does not allocate for its seeds.
+    let mut found = [(0.0, 0); CONTINUUM_SAMPLES];
     for side in [1.0, -1.0] {
         // The merits of the collinear path's type at its tangent direction, plane by plane
         // (infinite for the other types, and where the plane has no such path).
@@ -775,15 +776,17 @@ pub(crate) fn collinear_seeds(frame: &Frame, opts: &SeedOptions, out: &mut [Vec<
             std::array::from_fn(|t| if TYPE_SIGNS[t] == kinds { merits[t] } else { f64::INFINITY })
         });
         for t in 0..4 {
-            found.clear();
+            let mut minima = 0;
             let merit = |i: usize| branch[i % CONTINUUM_SAMPLES][t];
             for i in 0..CONTINUUM_SAMPLES {
                 let m = merit(i);
                 // Ties go to the earlier sample, so a flat stretch yields one seed.
                 if m <= opts.max_merit && m < merit(i + CONTINUUM_SAMPLES - 1) && m <= merit(i + 1) {
-                    found.push((m, i));
+                    found[minima] = (m, i);
+                    minima += 1;
                 }
             }
+            let found = &mut found[..minima];
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for &(_, i) in found.iter().take(opts.max_seeds_per_type) {
                 let (sb, cb) = planes[i];
