@@ -36,8 +36,8 @@ pub const MAX_ITERATIONS: usize = 60;
 /// near-collinear case ran all 60, two thirds of its time), while a seed on its way to a root
 /// at least halves its cost every few iterations, even in a valley. Checked with `seeding_stress`
 /// on every family (500 cases each, and the near-collinear ones against the search at twice the
-/// dense density): no type lost, no root longer; the slowest case fell from 101x to 75x the
-/// paper's example. A window of 5 iterations lost a root in `uturn2` (2.7 m longer).
+/// dense density): no type lost, no root longer. A window of 5 iterations lost a root in `uturn2`
+/// (2.7 m longer).
 pub const STALL_WINDOW: usize = 10;
 
 /// See [`STALL_WINDOW`].
@@ -116,12 +116,6 @@ impl Evaluation {
             (*x1, Vector3::zeros()),
         ]
     }
-}
-
-/// Largest component of the closure residual at `p`.
-#[cfg(test)]
-pub(crate) fn residual_norm(frame: &Frame, p: &Params) -> f64 {
-    residual(frame, p).amax()
 }
 
 /// Residual of the closure equations at `p`.
@@ -331,10 +325,11 @@ const GEODESIC_PROBE: f64 = 0.1;
 /// if the damped normal matrix is not positive definite. The caller still accepts the step only if
 /// it lowers the cost.
 ///
-/// Measured on 500 near-collinear configurations (`DENSE_SCALE=2 seeding_stress nearcoll 500`):
-/// without it, 3 roots longer than the dense search's (one by 0.09 m), because seeds in a valley
-/// ran out of iterations; with it, none. Elsewhere it costs an evaluation per step for little
-/// gain, so only near-collinear problems use it.
+/// Measured on 500 near-collinear configurations (`DENSE_SCALE=2 seeding_stress nearcoll 500`),
+/// the default grid's seeds without it lost 3 types and found 6 roots longer than the dense
+/// search (one by 99 m), because seeds in a valley ran out of iterations; with it, none (and in
+/// 3 000 cases none lost, 4 roots 1.1e-6 to 1.1e-5 m longer). Elsewhere it costs an evaluation
+/// per step for little gain, so only near-collinear problems use it.
 fn accelerated(
     frame: &Frame,
     p: &Params,

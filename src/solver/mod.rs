@@ -36,10 +36,9 @@
 //! - Collinear configurations (both directions along the start-goal line): every plane through
 //!   the line carries a 2D solution, a continuum of roots; the least inclined plane, with the
 //!   smallest radii, is reported. Near-collinear ones (both within 5 degrees of the line) break the
-//!   continuum into isolated roots in narrow valleys beside it. With opposite headings (one forwards
-//!   along the line, one backwards) seeds also come from following the collinear problem's
-//!   continuum plane by plane ([`seed::collinear_seeds`]); every near-collinear seed is polished
-//!   with geodesic acceleration, which follows the valleys.
+//!   continuum into isolated roots in long, narrow, curved valleys beside it, where plain damped
+//!   Newton creeps and runs out of iterations; their seeds are polished with geodesic
+//!   acceleration, which follows the valleys, so the default grid finds their roots.
 //! - Far goals (beyond about 40 `r_v`): the straight-line guess seeds every type; the service
 //!   accepts up to 1e7 `r_v` ([`crate::model::MAX_DISTANCE_RATIO`]).
 //! - A type may have no root although the existence check passes: it is reported as
@@ -306,8 +305,8 @@ impl Plan {
 }
 
 /// Plans the four CSC candidates for `problem` with the default [`SeedOptions`]; when both
-/// directions are within [`NEAR_COLLINEAR_ANGLE`] of the start-goal line, the collinear
-/// continuum's seeds are added and polishing is accelerated (see the module's degenerate inputs).
+/// directions are within [`NEAR_COLLINEAR_ANGLE`] of the start-goal line, polishing is
+/// accelerated (see the module's degenerate inputs).
 ///
 /// Every returned path has passed [`verify::verify`]; a type without a verified path is
 /// [`Candidate::NotFound`] with its reason.
@@ -421,7 +420,7 @@ fn plan_local(
     // The seed lists and the roots found are kept per thread between plans, so planning does not
     // allocate for them.
     let mut buffers = BUFFERS.take();
-    buffers.seeds.iter_mut().chain(buffers.continuum.iter_mut()).for_each(Vec::clear);
+    buffers.seeds.iter_mut().for_each(Vec::clear);
     buffers.found.clear();
     let result = search(original, problem, &frame, &reversed, options, &check, &mut buffers, roots);
     BUFFERS.set(buffers);
@@ -440,7 +439,7 @@ fn search(
     buffers: &mut Buffers,
     mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
-    let Buffers { seeds, continuum, found } = buffers;
+    let Buffers { seeds, found } = buffers;
     let tables = seed::Tables::for_options(options);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
     check(None)?;
@@ -450,9 +449,6 @@ fn search(
     let off_line = off_line(problem);
     let near_collinear = off_line <= NEAR_COLLINEAR_ANGLE.sin();
     seed::straight_line_seeds(frame, options, near_collinear, seeds);
-    if near_collinear {
-        seed::collinear_seeds(frame, options, continuum);
-    }
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
@@ -462,7 +458,7 @@ fn search(
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
-    for (i, seed) in seeds.iter().chain(continuum.iter()).flatten().enumerate() {
+    for (i, seed) in seeds.iter().flatten().enumerate() {
         check(Some(i))?;
         let planar = collinear.then(|| {
             // Every plane through the common line carries a 2D solution (a continuum of roots);
@@ -549,9 +545,6 @@ pub(crate) fn uniform(mut state: u64) -> impl FnMut() -> f64 {
 struct Buffers {
     /// The seeds of each type.
     seeds: [Vec<seed::Seed>; 4],
-    /// The seeds of each type from the collinear continuum (near-collinear problems only),
-    /// polished after all the others.
-    continuum: [Vec<seed::Seed>; 4],
     /// Every root converged to so far in the plan.
     found: Vec<Params>,
 }

@@ -69,10 +69,9 @@ impl Default for SeedOptions {
 
 impl SeedOptions {
     /// Three times the density in both angles, every local minimum a seed: the reference that the
-    /// near-collinear checks compare with (the tests use it at twice its density again). Until the
-    /// collinear continuum was followed (`collinear_seeds`), near-collinear problems were
-    /// searched at this density, at about four times the cost of the default search with the
-    /// continuum's seeds.
+    /// near-collinear checks compare with (the tests use it at twice its density again). Until
+    /// their seeds were polished with geodesic acceleration, near-collinear problems were searched
+    /// at this density, at about 2.5 times the cost of the default search now.
     pub fn near_collinear() -> Self {
         Self {
             polar_rows: 96,
@@ -723,155 +722,6 @@ pub(crate) fn straight_line_seeds(
     }
 }
 
-/// Plane angles sampled along each branch of the collinear continuum by [`collinear_seeds`].
-pub(crate) const CONTINUUM_SAMPLES: usize = 128;
-
-/// Seeds for a near-collinear configuration from the collinear problem it perturbs.
-///
-/// With both directions exactly along the start-goal line (`v1 = s1 D/|D|`, `v2 = s2 D/|D|`),
-/// every plane through the line carries the 2D solutions of that plane: the roots form curves
-/// parametrised by the plane's angle `beta` about the line. Near-collinear directions break each
-/// curve into isolated roots that sit in narrow valleys beside it, which a grid over the whole
-/// sphere only resolves at several times its usual density. Here, instead, each curve is followed:
-/// for `beta` at [`CONTINUUM_SAMPLES`] angles and both sides of the final circle, the collinear 2D
-/// path in that plane (both arcs of the plane's radius, the tangent between their circles) gives a
-/// tangent direction `x(beta)`, at which the merit of the real problem is evaluated as the grid
-/// evaluates it. The local minima along the curve are seeds, in the collinear path's own arc and
-/// plane angles (well defined even at a half turn, where the plane cannot be read off `x`).
-///
-/// Only for opposite headings (one direction forwards along the line, the other backwards), where
-/// the valleys defeat the grid: on 500 `nearcoll` configurations the grid alone lost 3 types and
-/// found 6 roots longer than `seeding_stress`'s dense search at twice its density, all but one
-/// (by 1e-6 m) with opposite headings. With equal headings one branch is the line itself in every
-/// plane (`x` cannot tell the planes apart; the grid's pole and U-turn rings and
-/// [`straight_line_seeds`] cover it), and the other, of crossing tangents, only added polishing: on
-/// nearly straight configurations 50 % more time, and roots up to 1e-4 m longer where seeds met
-/// in the flat valley of a free loop.
-pub(crate) fn collinear_seeds(frame: &Frame, opts: &SeedOptions, out: &mut [Vec<Seed>; 4]) {
-    static PLANES: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
-    let planes = PLANES.get_or_init(|| {
-        (0..CONTINUUM_SAMPLES).map(|i| (TAU * i as f64 / CONTINUUM_SAMPLES as f64).sin_cos()).collect()
-    });
-    let dist = frame.d.norm();
-    let dhat = frame.d / dist;
-    let line = ArcBasis::new(&nalgebra::Unit::new_unchecked(dhat));
-    // The collinear problem's headings, forwards (+1) or backwards (-1) along the line.
-    let s1 = if frame.b1.v.dot(&dhat) >= 0.0 { 1.0 } else { -1.0 };
-    let s2 = if frame.b2.v.dot(&dhat) >= 0.0 { 1.0 } else { -1.0 };
-    if s1 == s2 {
-        return;
-    }
-    // The minima along the planes, on the stack: a plan does not allocate for its seeds.
-    let mut found = [(0.0, 0); CONTINUUM_SAMPLES];
-    for side in [1.0, -1.0] {
-        // The merits of the collinear path's type at its tangent direction, plane by plane
-        // (infinite for the other types, and where the plane has no such path).
-        let branch: [[f64; 4]; CONTINUUM_SAMPLES] = std::array::from_fn(|i| {
-            let (sb, cb) = planes[i];
-            let (e, u) = line.normals_from(sb, cb);
-            let r = frame.vehicle.radius(sin_inclination(&u));
-            let Some(path) = collinear_tangent(dist, r, s1, s2, side) else { return [f64::INFINITY; 4] };
-            let merits = merits_at(frame, &(dhat * path.x.0 + e * path.x.1));
-            let kinds = path.kinds();
-            std::array::from_fn(|t| if TYPE_SIGNS[t] == kinds { merits[t] } else { f64::INFINITY })
-        });
-        for t in 0..4 {
-            let mut minima = 0;
-            let merit = |i: usize| branch[i % CONTINUUM_SAMPLES][t];
-            for i in 0..CONTINUUM_SAMPLES {
-                let m = merit(i);
-                // Ties go to the earlier sample, so a flat stretch yields one seed.
-                if m <= opts.max_merit && m < merit(i + CONTINUUM_SAMPLES - 1) && m <= merit(i + 1) {
-                    found[minima] = (m, i);
-                    minima += 1;
-                }
-            }
-            let found = &mut found[..minima];
-            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for &(_, i) in found.iter().take(opts.max_seeds_per_type) {
-                let (sb, cb) = planes[i];
-                let (e, u) = line.normals_from(sb, cb);
-                let r = frame.vehicle.radius(sin_inclination(&u));
-                let path = collinear_tangent(dist, r, s1, s2, side).expect("a minimum has a path");
-                let [a1, a2] = path.angles();
-                let (b1, b2) = (frame.b1.angle_of(&e), frame.b2.angle_of(&(e * side)));
-                out[t].push(Seed { p: Params::new(a1, b1, a2, b2, path.length) });
-            }
-        }
-    }
-}
-
-/// The collinear 2D path of one plane through the line ([`collinear_tangent`]), in the plane's
-/// coordinates `(along the line, along w)`.
-struct CollinearPath {
-    /// The headings at start and goal (`+-1` along the line).
-    headings: (f64, f64),
-    /// Turn directions of the arcs, `+1` counter-clockwise.
-    turns: (f64, f64),
-    /// The straight's direction.
-    x: (f64, f64),
-    length: f64,
-}
-
-impl CollinearPath {
-    /// `(initial short, final short)`: an arc is short when it turns by at most `pi`, that is
-    /// when the sine of its turn is not negative.
-    fn kinds(&self) -> (bool, bool) {
-        let (h1, h2) = self.headings;
-        let (k1, k2) = self.turns;
-        // Heading (h, 0) to x: sin of the turn k (h x_w); x to (h, 0): k (-x_w h).
-        (k1 * h1 * self.x.1 >= 0.0, -k2 * h2 * self.x.1 >= 0.0)
-    }
-
-    /// The turn angles `[a1, a2]` in `[0, 2 pi)`.
-    fn angles(&self) -> [f64; 2] {
-        let (h1, h2) = self.headings;
-        let (k1, k2) = self.turns;
-        let heading = |h: f64| if h > 0.0 { 0.0 } else { PI };
-        let angle_x = self.x.1.atan2(self.x.0);
-        [(k1 * (angle_x - heading(h1))).rem_euclid(TAU), (k2 * (heading(h2) - angle_x)).rem_euclid(TAU)]
-    }
-}
-
-/// The collinear 2D path in one plane through the line: start at the origin heading `s1` along
-/// the line (`+1` forwards), goal at `dist` along it heading `s2`, both circles of radius `r`, the
-/// initial circle's centre on the plane's `+w` side and the final one's on the `side` (`+-1`)
-/// side; `None` when the circles are too close for the crossing tangent that opposite turns need.
-fn collinear_tangent(dist: f64, r: f64, s1: f64, s2: f64, side: f64) -> Option<CollinearPath> {
-    // Turning counter-clockwise (+1) or clockwise (-1) in the (line, w) plane: the initial centre
-    // at +w is on the left of heading +line; the final centre at `side` w is on the left of
-    // heading `s2` when side = s2.
-    let (k1, k2) = (s1, s2 * side);
-    let (cx, cy) = (dist, side * r - r);
-    let dc = cx.hypot(cy);
-    let (ux, uy) = (cx / dc, cy / dc);
-    let (x, length) = if k1 == k2 {
-        // Equal radii turning the same way: the tangent is parallel to the line of centres.
-        ((ux, uy), dc)
-    } else {
-        if dc < 2.0 * r {
-            return None;
-        }
-        // The crossing tangent: c = L x + 2 r y with y = x turned by -k1 90 degrees.
-        let length = (dc * dc - 4.0 * r * r).sqrt();
-        let (sa, ca) = (k1 * 2.0 * r / dc, length / dc);
-        ((ca * ux - sa * uy, sa * ux + ca * uy), length)
-    };
-    Some(CollinearPath { headings: (s1, s2), turns: (k1, k2), x, length })
-}
-
-/// The merits of the four types (as the grid's, `sin^2` of the angle between `x` and `W`, infinite
-/// where `W` is behind `x`) at one tangent direction `x`.
-fn merits_at(frame: &Frame, x: &Vector3<f64>) -> [f64; 4] {
-    let d1 = short_chord(&frame.b1, frame, x);
-    let d2 = short_chord(&frame.b2, frame, x);
-    TYPE_SIGN_VALUES.map(|(s1, s2)| {
-        let w = frame.d - d1 * s1 - d2 * s2;
-        let along = w.dot(x);
-        if along > 0.0 { 1.0 - along * along / w.norm_squared() } else { f64::INFINITY }
-    })
-}
-
 /// Buffers of [`seeds`], kept per thread between plans.
 #[derive(Default)]
 struct Scratch {
@@ -983,68 +833,6 @@ fn type_index(short1: bool, short2: bool) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Every collinear 2D path closes: flown arc, straight, arc from the start pose, it ends at the
-    /// goal pose, with the tangent along its straight at both ends; its kinds are those of its
-    /// angles; and it is missing only when the crossing tangent does not fit.
-    #[test]
-    fn collinear_paths_close_in_their_plane() {
-        let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
-        let mut built = 0;
-        for _ in 0..2000 {
-            let (dist, r) = (4.0 + 8.0 * next(), 0.2 + 0.8 * next());
-            let sign = |u: f64| if u < 0.5 { 1.0 } else { -1.0 };
-            let (s1, s2, side) = (sign(next()), sign(next()), sign(next()));
-            let label = format!("dist {dist} r {r} headings {s1} {s2} side {side}");
-            let Some(path) = collinear_tangent(dist, r, s1, s2, side) else {
-                assert!(s1 != s2 * side && dist.hypot(r * (side - 1.0)) < 2.0 * r, "{label}: no path");
-                continue;
-            };
-            built += 1;
-            let [a1, a2] = path.angles();
-            let (k1, k2) = path.turns;
-            // Fly an arc of `angle` turning `k` about `centre` from `p`.
-            let fly = |p: (f64, f64), centre: (f64, f64), k: f64, angle: f64| {
-                let (sa, ca) = (k * angle).sin_cos();
-                let (dx, dy) = (p.0 - centre.0, p.1 - centre.1);
-                (centre.0 + ca * dx - sa * dy, centre.1 + sa * dx + ca * dy)
-            };
-            let p1 = fly((0.0, 0.0), (0.0, r), k1, a1);
-            let p2 = (p1.0 + path.length * path.x.0, p1.1 + path.length * path.x.1);
-            let end = fly(p2, (dist, side * r), k2, a2);
-            assert!((end.0 - dist).abs() < 1e-9 && end.1.abs() < 1e-9, "{label}: ends at {end:?}");
-            // The heading at p1 after turning a1 from s1 is x; turning a2 more gives s2.
-            let turn = |angle: f64| (s1 * angle.cos(), s1 * angle.sin());
-            let at_p1 = turn(k1 * a1);
-            assert!((at_p1.0 - path.x.0).abs() < 1e-9 && (at_p1.1 - path.x.1).abs() < 1e-9, "{label}");
-            let at_goal = turn(k1 * a1 + k2 * a2);
-            assert!((at_goal.0 - s2).abs() < 1e-9 && at_goal.1.abs() < 1e-9, "{label}: {at_goal:?}");
-            assert_eq!(path.kinds(), (a1 <= PI + 1e-12, a2 <= PI + 1e-12), "{label}: {a1} {a2}");
-        }
-        assert!(built > 1500, "only {built} paths built");
-    }
-
-    /// On an exactly collinear problem with opposite headings every continuum seed is a root of
-    /// the closure equations as it stands (the 2D path in its plane, with the radius of that plane).
-    #[test]
-    fn continuum_seeds_of_a_collinear_problem_are_roots() {
-        use crate::model::{Pose, Problem, Vehicle};
-        let vehicle = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
-        let line = Vector3::new(0.48, -0.6, 0.64);
-        let goal = line * 6.0 * vehicle.vertical_radius();
-        let start = Pose::new(Vector3::zeros(), line).unwrap();
-        let problem = Problem::new(start, Pose::new(goal, -line).unwrap(), vehicle).unwrap();
-        let frame = Frame::new(&problem);
-        let mut seeds: [Vec<Seed>; 4] = Default::default();
-        collinear_seeds(&frame, &SeedOptions::default(), &mut seeds);
-        assert!(seeds.iter().map(Vec::len).sum::<usize>() > 0, "no continuum seeds");
-        for (t, of_type) in seeds.iter().enumerate() {
-            for seed in of_type {
-                let residual = super::super::closure::residual_norm(&frame, &seed.p);
-                assert!(residual < 1e-9, "CSC{} seed {:?}: residual {residual:e}", t + 1, seed.p);
-            }
-        }
-    }
 
     /// The merits of the vector code are those of the scalar formulas (`chords`, then
     /// `1 - (W . x)^2 / |W|^2`), and the AVX2 build of the grid's merits is the portable one, bit

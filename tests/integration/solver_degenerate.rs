@@ -297,7 +297,7 @@ fn vertical_plane_configurations_agree_with_a_dense_search() {
 fn near_collinear_configurations_agree_with_a_twice_denser_search() {
     // Both directions within about a degree of the start-goal line, forwards or backwards (facing,
     // behind, nearly straight): the collinear continuum of roots breaks up into isolated roots in
-    // narrow valleys, which the solver seeds by following the collinear continuum. The reference
+    // narrow valleys, which the solver's seeds follow with geodesic acceleration. The reference
     // is twice as dense again as the other tests' (SeedOptions::near_collinear).
     let reference =
         SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
@@ -320,6 +320,77 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
                     assert!(a <= b + 1e-6 * b, "near-collinear case {i} CSC{}: {a} vs {b}", t + 1)
                 }
                 (None, Some(b)) => panic!("near-collinear case {i} CSC{}: none, denser search {b}", t + 1),
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn opposite_headings_up_to_five_degrees_off_the_line_agree_with_a_twice_denser_search() {
+    // One direction forwards along the start-goal line, the other backwards, each up to 4.6
+    // degrees off it: the band up to the 5-degree threshold where the solver polishes with
+    // acceleration instead of searching a dense grid.
+    let reference =
+        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
+    let mut rng = Rng(29);
+    for i in 0..20 {
+        let vehicle = rng.vehicle();
+        let dhat = rng.unit();
+        let d = dhat * rng.range(4.05, 12.0) * vehicle.vertical_radius();
+        let s1 = if i % 2 == 0 { 1.0 } else { -1.0 };
+        let v1 = (dhat * s1 + rng.unit() * rng.range(0.0, 0.08)).normalize();
+        let v2 = (-dhat * s1 + rng.unit() * rng.range(0.0, 0.08)).normalize();
+        let p = problem(Vector3::zeros(), v1, d, v2, vehicle);
+        let ours = plan(&p);
+        let label = format!("opposite headings case {i} (v1 {v1:?}, v2 {v2:?})");
+        assert_sane(&p, &ours, &label);
+        let dense = plan_with(&p, &reference);
+        for t in 0..4 {
+            match (length(&ours, t), length(&dense, t)) {
+                (Some(a), Some(b)) => assert!(a <= b + 1e-6 * b, "{label} CSC{}: {a} vs {b}", t + 1),
+                (None, Some(b)) => panic!("{label} CSC{}: none, denser search {b}", t + 1),
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn near_collinear_types_that_plain_damped_newton_misses_are_found() {
+    // Two configurations (from `seeding_stress nearcoll`, cases 163 and 480) where the default
+    // grid's seeds, polished by plain damped Newton, found no CSC4 (and, in the second, no CSC2):
+    // one direction forwards along the line, the other backwards, both within a degree of it.
+    // Their roots lie in long curved valleys; polished with geodesic acceleration, the same seeds
+    // find every type that a search with 32 times the cells finds, no longer.
+    let reference =
+        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
+    let cases = [
+        (
+            [0.15297480713461564, 0.9712628431973287, -0.18233814139221804],
+            [-34.24582951033972, -217.3740238717494, 40.76093289894868],
+            [-0.15495873070151694, -0.970825665441251, 0.18298994261960608],
+            (16.348478833317085, 52.59518484300015),
+        ),
+        (
+            [-0.8114296956672175, 0.58168578844542, -0.05677580919755219],
+            [-320.8484113839874, 231.6847093358498, -19.619932904189245],
+            [0.8100241427717116, -0.5843088875050644, 0.04943695085204631],
+            (38.55727965852146, 60.51589210102087),
+        ),
+    ];
+    for (i, (v1, goal, v2, (rh, rv))) in cases.into_iter().enumerate() {
+        let vehicle = Vehicle::from_radii(rh, rv).unwrap();
+        let p = problem(Vector3::zeros(), Vector3::from(v1), Vector3::from(goal), Vector3::from(v2), vehicle);
+        let ours = plan(&p);
+        let label = format!("near-collinear case {i}");
+        assert_sane(&p, &ours, &label);
+        let dense = plan_with(&p, &reference);
+        assert!(length(&dense, 3).is_some(), "{label}: the reference finds CSC4");
+        for t in 0..4 {
+            match (length(&ours, t), length(&dense, t)) {
+                (Some(a), Some(b)) => assert!(a <= b + 1e-6 * b, "{label} CSC{}: {a} vs {b}", t + 1),
+                (None, Some(b)) => panic!("{label} CSC{}: none, denser search {b}", t + 1),
                 _ => {}
             }
         }
