@@ -182,7 +182,13 @@ fn dense() -> SeedOptions {
 
 /// The default search finds every type the dense one does, and a root no longer than it.
 fn assert_agrees_with_dense_search(p: &Problem, ours: &Plan, label: &str) {
-    let reference = plan_with(p, &dense());
+    assert_agrees_with(p, ours, &dense(), label);
+}
+
+/// The default search finds every type that the search with `options` finds, and a root no
+/// longer than it.
+fn assert_agrees_with(p: &Problem, ours: &Plan, options: &SeedOptions, label: &str) {
+    let reference = plan_with(p, options);
     for i in 0..4 {
         match (length(ours, i), length(&reference, i)) {
             (Some(a), Some(b)) => {
@@ -326,13 +332,19 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
     }
 }
 
+/// The default search finds every type that a search with 32 times its cells
+/// (`SeedOptions::near_collinear` at twice its density) finds, and a root no longer than it.
+fn assert_agrees_with_a_twice_denser_search(p: &Problem, ours: &Plan, label: &str) {
+    let reference =
+        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
+    assert_agrees_with(p, ours, &reference, label);
+}
+
 #[test]
 fn opposite_headings_up_to_five_degrees_off_the_line_agree_with_a_twice_denser_search() {
     // One direction forwards along the start-goal line, the other backwards, each up to 4.6
     // degrees off it: the band up to the 5-degree threshold where the solver polishes with
     // acceleration instead of searching a dense grid.
-    let reference =
-        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
     let mut rng = Rng(29);
     for i in 0..20 {
         let vehicle = rng.vehicle();
@@ -345,14 +357,7 @@ fn opposite_headings_up_to_five_degrees_off_the_line_agree_with_a_twice_denser_s
         let ours = plan(&p);
         let label = format!("opposite headings case {i} (v1 {v1:?}, v2 {v2:?})");
         assert_sane(&p, &ours, &label);
-        let dense = plan_with(&p, &reference);
-        for t in 0..4 {
-            match (length(&ours, t), length(&dense, t)) {
-                (Some(a), Some(b)) => assert!(a <= b + 1e-6 * b, "{label} CSC{}: {a} vs {b}", t + 1),
-                (None, Some(b)) => panic!("{label} CSC{}: none, denser search {b}", t + 1),
-                _ => {}
-            }
-        }
+        assert_agrees_with_a_twice_denser_search(&p, &ours, &label);
     }
 }
 
@@ -363,8 +368,6 @@ fn near_collinear_types_that_plain_damped_newton_misses_are_found() {
     // one direction forwards along the line, the other backwards, both within a degree of it.
     // Their roots lie in long curved valleys; polished with geodesic acceleration, the same seeds
     // find every type that a search with 32 times the cells finds, no longer.
-    let reference =
-        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
     let cases = [
         (
             [0.15297480713461564, 0.9712628431973287, -0.18233814139221804],
@@ -385,14 +388,7 @@ fn near_collinear_types_that_plain_damped_newton_misses_are_found() {
         let ours = plan(&p);
         let label = format!("near-collinear case {i}");
         assert_sane(&p, &ours, &label);
-        let dense = plan_with(&p, &reference);
-        assert!(length(&dense, 3).is_some(), "{label}: the reference finds CSC4");
-        for t in 0..4 {
-            match (length(&ours, t), length(&dense, t)) {
-                (Some(a), Some(b)) => assert!(a <= b + 1e-6 * b, "{label} CSC{}: {a} vs {b}", t + 1),
-                (None, Some(b)) => panic!("{label} CSC{}: none, denser search {b}", t + 1),
-                _ => {}
-            }
-        }
+        assert!(length(&ours, 3).is_some(), "{label}: CSC4 found");
+        assert_agrees_with_a_twice_denser_search(&p, &ours, &label);
     }
 }
