@@ -6,8 +6,8 @@
 //! ```
 //!
 //! Families (see `support/families.rs`): `random`, `close`, `uturn`, `uturn1`, `uturn2`,
-//! `reversed`, `vertical`, `planar`, `vplane`, `straight`, `nearvert`, `nearcoll`, `nearcoll5`; `all` runs
-//! every one. For every case and type it reports where the dense search found a type the default
+//! `reversed`, `vertical`, `planar`, `vplane`, `straight`, `nearvert`, `nearcoll`, `nearcoll5`;
+//! `all` runs every one. For every case and type it reports where the dense search found a type the default
 //! did not, or a root more than 1e-6 m shorter. Each case's plan time is the fastest of
 //! [`TIMINGS`] runs; the family's mean, 99th percentile and slowest case are printed in
 //! microseconds and as multiples of the paper's example (fastest of 200 runs, timed before each

@@ -140,12 +140,9 @@ fn normal_equations(
     jac: &[(Vector3<f64>, Vector3<f64>); 5],
     r: &Vector6<f64>,
 ) -> (Matrix5<f64>, Vector5<f64>) {
-    let (r_top, r_bottom) = (Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
     let mut normal = Matrix5::zeros();
-    let mut gradient = Vector5::zeros();
     for i in 0..5 {
         let (ti, bi) = &jac[i];
-        gradient[i] = ti.dot(&r_top) + bi.dot(&r_bottom);
         for j in i..5 {
             let (tj, bj) = &jac[j];
             let v = ti.dot(tj) + bi.dot(bj);
@@ -153,10 +150,10 @@ fn normal_equations(
             normal[(j, i)] = v;
         }
     }
-    (normal, gradient)
+    (normal, gradient(jac, r))
 }
 
-/// `J^T r` alone, as [`normal_equations`] computes it.
+/// `J^T r` of the Jacobian columns `jac` and residual `r`.
 fn gradient(jac: &[(Vector3<f64>, Vector3<f64>); 5], r: &Vector6<f64>) -> Vector5<f64> {
     let (r_top, r_bottom) = (Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
     Vector5::from_fn(|i, _| jac[i].0.dot(&r_top) + jac[i].1.dot(&r_bottom))
@@ -221,9 +218,8 @@ pub(crate) struct Root {
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
 /// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (used to
-/// stop a seed that has entered
-/// the basin of a root already found). The unknowns where `free` is false are held at their seed
-/// values (used to keep both arcs in one chosen plane).
+/// stop a seed that has entered the basin of a root already found). The unknowns where `free` is
+/// false are held at their seed values (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
@@ -314,7 +310,8 @@ pub(crate) fn polish_unless(
     frame.converged(&res).then(|| root(p, &res, MAX_ITERATIONS))
 }
 
-/// Fraction of a step at which [`accelerated`] measures the residual's second derivative along a step.
+/// Fraction of a step at which [`accelerated`] measures the residual's second derivative along
+/// it.
 const GEODESIC_PROBE: f64 = 0.1;
 
 /// `step` with geodesic acceleration (Transtrum and Sethna, "Improvements to the
