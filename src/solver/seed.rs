@@ -285,7 +285,16 @@ struct CellLanes {
 /// `[f(0), .., f(LANES - 1)]`: one step of [`merits_of`] for every lane.
 #[inline(always)]
 fn lanes(f: impl Fn(usize) -> f64) -> [f64; LANES] {
-    std::array::from_fn(f)
+    // Spelt out rather than `std::array::from_fn`, whose helpers the compiler does not always
+    // inline: each step must stay one vector instruction inside the AVX2 build.
+    const _: () = assert!(LANES == 4);
+    [f(0), f(1), f(2), f(3)]
+}
+
+/// `[f(0), f(1), f(2)]`: the three components of a vector of lanes.
+#[inline(always)]
+fn components(f: impl Fn(usize) -> [f64; LANES]) -> [[f64; LANES]; 3] {
+    [f(0), f(1), f(2)]
 }
 
 /// The four types' merits of [`LANES`] cells: [`chords`] and the merit, one lane per cell, each
@@ -293,21 +302,20 @@ fn lanes(f: impl Fn(usize) -> f64) -> [f64; LANES] {
 #[inline(always)]
 fn merits_of(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
     // n1 = cos b e1 + sin b e2; x = cos t v1 + sin t n1; d1 = r1 [sin t v1 + (1 - cos t) n1].
-    let n: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| k.e1[i] * c.cb[l] + k.e2[i] * c.sb[l]));
-    let x: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| k.v1[i] * c.ct[l] + n[i][l] * c.st[l]));
-    let d1: [[f64; LANES]; 3] =
-        std::array::from_fn(|i| lanes(|l| (k.v1[i] * c.st[l] + n[i][l] * (1.0 - c.ct[l])) * c.r1[l]));
+    let n = components(|i| lanes(|l| k.e1[i] * c.cb[l] + k.e2[i] * c.sb[l]));
+    let x = components(|i| lanes(|l| k.v1[i] * c.ct[l] + n[i][l] * c.st[l]));
+    let d1 = components(|i| lanes(|l| (k.v1[i] * c.st[l] + n[i][l] * (1.0 - c.ct[l])) * c.r1[l]));
     // The final arc's short chord from v2 to x, as `short_chord`.
     let v = &k.v2;
     let cos2 = lanes(|l| (v[0] * x[0][l] + v[1] * x[1][l] + v[2] * x[2][l]).clamp(-1.0, 1.0));
-    let rej: [[f64; LANES]; 3] = std::array::from_fn(|i| lanes(|l| x[i][l] - v[i] * cos2[l]));
+    let rej = components(|i| lanes(|l| x[i][l] - v[i] * cos2[l]));
     let s2 = lanes(|l| rej[0][l] * rej[0][l] + rej[1][l] * rej[1][l] + rej[2][l] * rej[2][l]);
     let inv = lanes(|l| 1.0 / s2[l].sqrt());
     let ux = lanes(|l| v[1] * x[2][l] - v[2] * x[1][l]);
     let uy = lanes(|l| v[2] * x[0][l] - v[0] * x[2][l]);
     let sin_psi = lanes(|l| ((ux[l] * ux[l] + uy[l] * uy[l]).sqrt() * inv[l]).min(1.0));
     let r2 = lanes(|l| k.law.radius(sin_psi[l]));
-    let d2: [[f64; LANES]; 3] = std::array::from_fn(|i| {
+    let d2 = components(|i| {
         lanes(|l| {
             let chord = (v[i] * (s2[l] * inv[l]) + rej[i][l] * ((1.0 - cos2[l]) * inv[l])) * r2[l];
             if s2[l] < 1e-24 { k.degenerate_chord[i] * (1.0 - cos2[l]) } else { chord }
@@ -315,8 +323,7 @@ fn merits_of(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
     });
     let mut out = [[0.0f32; 4]; LANES];
     for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
-        let w: [[f64; LANES]; 3] =
-            std::array::from_fn(|i| lanes(|l| k.d[i] - d1[i][l] * *s1 - d2[i][l] * *s2));
+        let w = components(|i| lanes(|l| k.d[i] - d1[i][l] * *s1 - d2[i][l] * *s2));
         let along = lanes(|l| w[0][l] * x[0][l] + w[1][l] * x[1][l] + w[2][l] * x[2][l]);
         let norm2 = lanes(|l| w[0][l] * w[0][l] + w[1][l] * w[1][l] + w[2][l] * w[2][l]);
         for l in 0..LANES {
@@ -384,10 +391,13 @@ pub(crate) fn seeds(
     cone.cell_merits(&mut scratch);
     let Scratch { merit, sampled, minima, .. } = &mut scratch;
     minima.clear();
-    minima.extend(sampled.iter().map(|&(j, k, index)| {
+    for &(j, k, index) in sampled.iter() {
         let minimum = cone.grid.local_minima(merit, j, k, index);
-        (0..4).filter(|&t| minimum[t]).fold(0u8, |bits, t| bits | 1 << t)
-    }));
+        if minimum != [false; 4] {
+            let bits = (0..4).fold(0u8, |bits, t| bits | u8::from(minimum[t]) << t);
+            minima.push((j, k, index, bits));
+        }
+    }
     cone.pick_seeds(forward, chart, opts, &mut scratch, out);
     // Back to all infinite for the next search: cheaper than filling the grid anew.
     for &(_, _, index) in &scratch.sampled {
@@ -614,7 +624,7 @@ impl<'a> Cone<'a> {
         let Self { frame, tables, grid, .. } = self;
         let rows = &tables.rows;
         let v1 = frame.b1.v;
-        let Scratch { merit, sampled, minima, found, .. } = scratch;
+        let Scratch { merit, minima, found, .. } = scratch;
         for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
             // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the
             // forward chart seeds it. Only near-full loops (long, here the reversed initial arc)
@@ -623,7 +633,7 @@ impl<'a> Cone<'a> {
                 continue;
             }
             found.clear();
-            for (&(j, k, index), &bits) in sampled.iter().zip(minima.iter()) {
+            for &(j, k, index, bits) in minima.iter() {
                 let m = merit[index][t];
                 if bits & 1 << t != 0 && f64::from(m) <= opts.max_merit {
                     found.push((m, j, k));
@@ -729,8 +739,9 @@ struct Scratch {
     merit: Vec<[f32; 4]>,
     /// `(row, column, index in the grid)` of every sampled cell.
     sampled: Vec<(usize, usize, usize)>,
-    /// Bit `t` set where the sampled cell is a local minimum of type `t`.
-    minima: Vec<u8>,
+    /// `(row, column, index in the grid, bits)` of the sampled cells that are a local minimum of
+    /// some type: bit `t` is set where it is one of type `t`.
+    minima: Vec<(usize, usize, usize, u8)>,
     /// Per column, the parts of `x . D` and `x . v2` that depend on the azimuth.
     column_dots: Vec<(f64, f64)>,
     /// Per column, the initial arc's radius (`r / r_v`) once a cell of the column was visited.
