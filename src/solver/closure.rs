@@ -217,8 +217,9 @@ pub(crate) struct Root {
 }
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
-/// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (used to
-/// stop a seed that has entered the basin of a root already found). The unknowns where `free` is
+/// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (called
+/// with every accepted iterate that has not converged; used to stop a seed that has entered the
+/// basin of a root already found). The unknowns where `free` is
 /// false are held at their seed values (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
@@ -232,7 +233,7 @@ pub(crate) fn polish_unless(
     mut p: Params,
     free: [bool; 5],
     accelerate: bool,
-    abandon: impl Fn(&Params) -> bool,
+    mut abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     let jacobian = |e: &Evaluation| {
         let mut jac = e.jacobian(frame);
