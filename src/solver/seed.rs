@@ -42,6 +42,11 @@ pub struct SeedOptions {
     /// Extra rows between the last uniform row and the U-turn pole, at `pi - h f` for
     /// `f = 10^(-1/2), 10^(-1), ...` with `h` the uniform spacing. They resolve roots within a
     /// fraction of a degree of a half turn, where the other arc's plane turns fastest with `x`.
+    ///
+    /// That happens only where the pole (`x = -v1`, and `x = -v2` in the reversed chart) is near
+    /// the other arc's singular directions (`x = +-v2`, `+-v1`): the lines of the two directions
+    /// are close. The default search leaves the rings out when they are
+    /// [`crate::solver::RINGS_ANGLE`] or more apart (other options always search them).
     pub pole_rings: usize,
     /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds.
     pub max_merit: f64,
@@ -169,6 +174,13 @@ impl Tables {
         } else {
             std::borrow::Cow::Owned(Tables::new(opts))
         }
+    }
+
+    /// The default options' tables without their pole rings, for problems whose directions'
+    /// lines are far apart (see [`SeedOptions::pole_rings`]).
+    pub fn default_without_rings() -> &'static Tables {
+        static TABLES: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
+        TABLES.get_or_init(|| Tables::new(&SeedOptions { pole_rings: 0, ..SeedOptions::default() }))
     }
 }
 

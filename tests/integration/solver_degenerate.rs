@@ -5,7 +5,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use approx::assert_relative_eq;
 use csc3d::model::{Problem, Vehicle};
-use csc3d::solver::{Plan, SeedOptions, plan, plan_with};
+use csc3d::solver::{Plan, RINGS_ANGLE, SeedOptions, plan, plan_with};
 use nalgebra::Vector3;
 
 use crate::common::{Rng, paper_vehicle, problem};
@@ -221,6 +221,29 @@ fn near_u_turn_configurations_agree_with_a_dense_search() {
         let ours = plan(&p);
         assert_sane(&p, &ours, &format!("near-U-turn case {i}"));
         assert_agrees_with_dense_search(&p, &ours, &format!("near-U-turn case {i}"));
+    }
+}
+
+/// Just beyond `RINGS_ANGLE` the default search leaves out its pole rings; the dense one never
+/// does. Both arcs near a half turn is where the rings matter most.
+#[test]
+fn double_u_turns_whose_directions_are_just_beyond_the_rings_angle_agree_with_a_dense_search() {
+    let mut rng = Rng(31);
+    for i in 0..40 {
+        let vehicle = rng.vehicle();
+        let rv = vehicle.vertical_radius();
+        let dhat = rng.unit();
+        let d = dhat * rng.range(4.05, 12.0) * rv;
+        let v1 = (-dhat + rng.unit() * rng.range(0.0, 0.2)).normalize();
+        // v2: v1 turned by 1 to 1.4 times RINGS_ANGLE about an axis across it.
+        let axis = v1.cross(&rng.unit()).normalize();
+        let angle = RINGS_ANGLE * rng.range(1.0, 1.4);
+        let v2 = v1 * angle.cos() + axis.cross(&v1) * angle.sin();
+        assert!(v1.dot(&v2).abs() < RINGS_ANGLE.cos(), "case {i}: the lines are not apart");
+        let p = problem(Vector3::zeros(), v1, d, v2, vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, &format!("double U-turn case {i}"));
+        assert_agrees_with_dense_search(&p, &ours, &format!("double U-turn case {i}"));
     }
 }
 
