@@ -60,7 +60,7 @@ use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
 use closure::{Root, polish_unless};
 use geometry::{Frame, Params, inclination, sin_inclination};
-pub use seed::SeedOptions;
+pub use seed::{RINGS_ANGLE, SeedOptions};
 pub use verify::{Verification, VerifyError};
 
 /// Arc angles this close to `0` or `2 pi` are a zero-length arc or a full loop, whose plane is free.
@@ -384,16 +384,6 @@ pub const SEEDS_PER_CLOCK_CHECK: usize = 16;
 /// backwards, make a configuration near-collinear.
 pub const NEAR_COLLINEAR_ANGLE: f64 = 5.0 * PI / 180.0;
 
-/// The default seeding search samples its pole rings ([`SeedOptions::pole_rings`]) only when the
-/// lines of the two directions are closer than this (11.25 degrees, two uniform rows).
-///
-/// Farther apart, the other arc's chord is smooth near each chart's U-turn pole, and the cap rows
-/// and the pole row seed its roots: over 3 000 cases of each family of `seeding_stress` whose
-/// directions are not near-collinear, the search without the rings finds the same roots as with
-/// them, at 13 % fewer instructions on random configurations and 8-32 % fewer near a U-turn. At
-/// half this angle one `vplane` root in 3 000 cases was 0.58 m longer, at a quarter one in 500.
-pub const RINGS_ANGLE: f64 = 11.25 * PI / 180.0;
-
 /// The larger of the two directions' distances from the start-goal line, forwards or backwards,
 /// as the sine of the angle (`|v x line|`): 0 for a collinear configuration.
 fn off_line(problem: &Problem) -> f64 {
@@ -452,12 +442,7 @@ fn search(
     mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
     let Buffers { seeds, found, trail, path } = buffers;
-    let lines_apart = problem.start().direction.dot(&problem.goal().direction).abs() < RINGS_ANGLE.cos();
-    let tables = if lines_apart && *options == SeedOptions::default() {
-        std::borrow::Cow::Borrowed(seed::Tables::default_without_rings())
-    } else {
-        seed::Tables::for_options(options)
-    };
+    let tables = seed::Tables::for_problem(options, problem);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
     check(None)?;
     seed::seeds(reversed, frame, seed::Chart::ReversedCap, options, &tables, seeds);

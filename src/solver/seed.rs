@@ -25,6 +25,7 @@ use std::f64::consts::{PI, TAU};
 use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+use crate::model::Problem;
 
 /// How densely the seeding search samples the tangent sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,15 +45,33 @@ pub struct SeedOptions {
     /// fraction of a degree of a half turn, where the other arc's plane turns fastest with `x`.
     ///
     /// That happens only where the pole (`x = -v1`, and `x = -v2` in the reversed chart) is near
-    /// the other arc's singular directions (`x = +-v2`, `+-v1`): the lines of the two directions
-    /// are close. The default search leaves the rings out when they are
-    /// [`crate::solver::RINGS_ANGLE`] or more apart (other options always search them).
+    /// the other arc's singular directions (`x = +-v2`, `+-v1`), that is where the lines of the
+    /// two directions are close: the default search takes only the rings a problem needs
+    /// ([`RINGS_ANGLE`]); other options always search all of theirs.
     pub pole_rings: usize,
     /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds.
     pub max_merit: f64,
     /// At most this many seeds per type and chart, best merit first.
     pub max_seeds_per_type: usize,
 }
+
+/// The default options' [`SeedOptions::pole_rings`].
+const DEFAULT_POLE_RINGS: usize = 6;
+
+/// How close the lines of the two directions must be (11.25 degrees, twice the default grid's row
+/// spacing `h`) for the default search to sample its first pole ring; ring `i`, at `h f_i` from
+/// the pole (`f_i = 10^(-i/2)`), is sampled while they are closer than `2 h f_(i-1)`.
+///
+/// Farther apart, the other arc's chord is smooth on the scale of that ring, and the rows outside
+/// it seed the roots there. Over 3 000 cases of each `seeding_stress` family, the search with only
+/// these rings finds the same roots as with all six, as often no longer than the 16 times denser
+/// search; at half these angles one `vplane` root in 3 000 cases was 0.58 m longer, at a quarter
+/// one in 500. It takes 13 % off a random configuration's plan and 20-35 % off near-U-turn ones
+/// (BENCHMARKS.md, "Session 7").
+pub const RINGS_ANGLE: f64 = 2.0 * PI / DEFAULT_POLAR_ROWS as f64;
+
+/// The default options' [`SeedOptions::polar_rows`].
+const DEFAULT_POLAR_ROWS: usize = 32;
 
 impl Default for SeedOptions {
     /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density, and
@@ -61,11 +80,11 @@ impl Default for SeedOptions {
     /// type-cases; random, just-feasible, planar and vertical families: none in 4000 each).
     fn default() -> Self {
         Self {
-            polar_rows: 32,
+            polar_rows: DEFAULT_POLAR_ROWS,
             azimuth_columns: 48,
             cap_rows: 6,
             cap_subdivision: 2,
-            pole_rings: 6,
+            pole_rings: DEFAULT_POLE_RINGS,
             max_merit: 0.25,
             max_seeds_per_type: 6,
         }
@@ -166,21 +185,22 @@ impl Tables {
         Self { rows, cap_start, loop_cap_end, cols, margin, cos_margin, sin_margin }
     }
 
-    /// The tables for `opts`: shared for the default options, built afresh for others.
-    pub fn for_options(opts: &SeedOptions) -> std::borrow::Cow<'static, Tables> {
-        static DEFAULT: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
-        if *opts == SeedOptions::default() {
-            std::borrow::Cow::Borrowed(DEFAULT.get_or_init(|| Tables::new(opts)))
-        } else {
-            std::borrow::Cow::Owned(Tables::new(opts))
+    /// The tables for `problem` with `opts`: for the default options, shared tables with the
+    /// pole rings the problem needs ([`RINGS_ANGLE`]); for others, all their rings, built afresh.
+    pub fn for_problem(opts: &SeedOptions, problem: &Problem) -> std::borrow::Cow<'static, Tables> {
+        static DEFAULT: [std::sync::OnceLock<Tables>; DEFAULT_POLE_RINGS + 1] =
+            [const { std::sync::OnceLock::new() }; DEFAULT_POLE_RINGS + 1];
+        if *opts != SeedOptions::default() {
+            return std::borrow::Cow::Owned(Tables::new(opts));
         }
-    }
-
-    /// The default options' tables without their pole rings, for problems whose directions'
-    /// lines are far apart (see [`SeedOptions::pole_rings`]).
-    pub fn default_without_rings() -> &'static Tables {
-        static TABLES: std::sync::OnceLock<Tables> = std::sync::OnceLock::new();
-        TABLES.get_or_init(|| Tables::new(&SeedOptions { pole_rings: 0, ..SeedOptions::default() }))
+        let cos = problem.start().direction.dot(&problem.goal().direction).abs();
+        let apart = cos.min(1.0).acos();
+        let rings = (1..=DEFAULT_POLE_RINGS)
+            .take_while(|&i| apart < RINGS_ANGLE * 10f64.powf(-0.5 * (i - 1) as f64))
+            .count();
+        let tables = DEFAULT[rings]
+            .get_or_init(|| Tables::new(&SeedOptions { pole_rings: rings, ..SeedOptions::default() }));
+        std::borrow::Cow::Borrowed(tables)
     }
 }
 

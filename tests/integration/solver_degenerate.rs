@@ -224,26 +224,28 @@ fn near_u_turn_configurations_agree_with_a_dense_search() {
     }
 }
 
-/// Just beyond `RINGS_ANGLE` the default search leaves out its pole rings; the dense one never
-/// does. Both arcs near a half turn is where the rings matter most.
+/// The default search samples only the pole rings a problem needs: all six when the lines of the
+/// directions are within 0.036 degrees, none beyond `RINGS_ANGLE` (11.25 degrees); the dense one
+/// always samples its own. Both arcs near a half turn is where the rings matter most.
 #[test]
-fn double_u_turns_whose_directions_are_just_beyond_the_rings_angle_agree_with_a_dense_search() {
+fn double_u_turns_with_only_the_rings_they_need_agree_with_a_dense_search() {
     let mut rng = Rng(31);
-    for i in 0..40 {
+    for i in 0..80 {
         let vehicle = rng.vehicle();
         let rv = vehicle.vertical_radius();
         let dhat = rng.unit();
         let d = dhat * rng.range(4.05, 12.0) * rv;
         let v1 = (-dhat + rng.unit() * rng.range(0.0, 0.2)).normalize();
-        // v2: v1 turned by 1 to 1.4 times RINGS_ANGLE about an axis across it.
+        // v2: v1 turned about an axis across it, by 1/1000 to 1.4 times RINGS_ANGLE (uniform in
+        // its logarithm), so that every number of rings is taken.
         let axis = v1.cross(&rng.unit()).normalize();
-        let angle = RINGS_ANGLE * rng.range(1.0, 1.4);
+        let angle = RINGS_ANGLE * 1.4 * 10f64.powf(-rng.range(0.0, 3.15));
         let v2 = v1 * angle.cos() + axis.cross(&v1) * angle.sin();
-        assert!(v1.dot(&v2).abs() < RINGS_ANGLE.cos(), "case {i}: the lines are not apart");
         let p = problem(Vector3::zeros(), v1, d, v2, vehicle);
         let ours = plan(&p);
-        assert_sane(&p, &ours, &format!("double U-turn case {i}"));
-        assert_agrees_with_dense_search(&p, &ours, &format!("double U-turn case {i}"));
+        let label = format!("double U-turn case {i}, lines {:.4} degrees apart", angle.to_degrees());
+        assert_sane(&p, &ours, &label);
+        assert_agrees_with_dense_search(&p, &ours, &label);
     }
 }
 
