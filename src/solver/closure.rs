@@ -159,52 +159,77 @@ fn gradient(jac: &[(Vector3<f64>, Vector3<f64>); 5], r: &Vector6<f64>) -> Vector
     Vector5::from_fn(|i, _| jac[i].0.dot(&r_top) + jac[i].1.dot(&r_bottom))
 }
 
-/// Solves `a x = b` for a symmetric positive definite 5x5 `a` by `L D L^T` factorisation, or
-/// `None` if `a` is not positive definite to working precision.
+/// The `L D L^T` factorisation of a symmetric positive definite 5x5 matrix, for solving with it.
 ///
 /// nalgebra's Cholesky decomposition and solve took a sixth of the solver's time on the paper's
 /// example (perf), mostly waiting on square roots and divisions in sequence; this takes one
-/// division per pivot and no square root.
-fn solve_spd(a: &Matrix5<f64>, b: &Vector5<f64>) -> Option<Vector5<f64>> {
-    let mut l = [[0.0; 5]; 5];
-    let mut d = [0.0; 5];
-    let mut inv_d = [0.0; 5];
-    for j in 0..5 {
-        let mut dj = a[(j, j)];
-        for k in 0..j {
-            dj -= l[j][k] * l[j][k] * d[k];
-        }
-        if !(dj > 0.0 && dj.is_finite()) {
-            return None;
-        }
-        d[j] = dj;
-        inv_d[j] = 1.0 / dj;
-        for i in j + 1..5 {
-            let mut v = a[(i, j)];
+/// division per pivot and no square root. A step with geodesic acceleration solves twice with the
+/// same matrix, and factors it once.
+struct Ldl {
+    /// The unit lower triangle below the diagonal.
+    l: [[f64; 5]; 5],
+    /// `1 / D`.
+    inv_d: [f64; 5],
+}
+
+impl Ldl {
+    /// The factors of `a`, or `None` if `a` is not positive definite to working precision.
+    #[inline(always)]
+    fn new(a: &Matrix5<f64>) -> Option<Self> {
+        let mut l = [[0.0; 5]; 5];
+        let mut d = [0.0; 5];
+        let mut inv_d = [0.0; 5];
+        for j in 0..5 {
+            let mut dj = a[(j, j)];
             for k in 0..j {
-                v -= l[i][k] * l[j][k] * d[k];
+                dj -= l[j][k] * l[j][k] * d[k];
             }
-            l[i][j] = v * inv_d[j];
+            if !(dj > 0.0 && dj.is_finite()) {
+                return None;
+            }
+            d[j] = dj;
+            inv_d[j] = 1.0 / dj;
+            for i in j + 1..5 {
+                let mut v = a[(i, j)];
+                for k in 0..j {
+                    v -= l[i][k] * l[j][k] * d[k];
+                }
+                l[i][j] = v * inv_d[j];
+            }
         }
+        Some(Self { l, inv_d })
     }
-    // L y = b, then L^T x = D^-1 y.
-    let mut y = [0.0; 5];
-    for i in 0..5 {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i][k] * y[k];
+
+    /// `x` with `a x = b`.
+    #[inline(always)]
+    fn solve(&self, b: &Vector5<f64>) -> Vector5<f64> {
+        let Self { l, inv_d } = self;
+        // L y = b, then L^T x = D^-1 y.
+        let mut y = [0.0; 5];
+        for i in 0..5 {
+            let mut v = b[i];
+            for k in 0..i {
+                v -= l[i][k] * y[k];
+            }
+            y[i] = v;
         }
-        y[i] = v;
-    }
-    let mut x = Vector5::zeros();
-    for i in (0..5).rev() {
-        let mut v = y[i] * inv_d[i];
-        for k in i + 1..5 {
-            v -= l[k][i] * x[k];
+        let mut x = Vector5::zeros();
+        for i in (0..5).rev() {
+            let mut v = y[i] * inv_d[i];
+            for k in i + 1..5 {
+                v -= l[k][i] * x[k];
+            }
+            x[i] = v;
         }
-        x[i] = v;
+        x
     }
-    Some(x)
+}
+
+/// Solves `a x = b` for a symmetric positive definite 5x5 `a` ([`Ldl`]), or `None` if `a` is not
+/// positive definite to working precision.
+#[cfg(test)]
+fn solve_spd(a: &Matrix5<f64>, b: &Vector5<f64>) -> Option<Vector5<f64>> {
+    Some(Ldl::new(a)?.solve(b))
 }
 
 /// A converged solution of the closure equations.
@@ -272,16 +297,13 @@ pub(crate) fn polish_unless(
             for i in 0..5 {
                 damped[(i, i)] += lambda * (normal[(i, i)] + 1e-9);
             }
-            let Some(mut step) = solve_spd(&damped, &(-gradient)) else {
+            let Some(factors) = Ldl::new(&damped) else {
                 lambda *= 10.0;
                 continue;
             };
+            let mut step = factors.solve(&(-gradient));
             if accelerate {
-                let Some(accelerated) = accelerated(frame, &p, &res, &jac, &damped, &step) else {
-                    lambda *= 10.0;
-                    continue;
-                };
-                step = accelerated;
+                step = accelerated(frame, &p, &res, &jac, &factors, &step);
             }
             let trial = p + step;
             // The Jacobian is only needed where a trial is accepted and has not converged.
@@ -318,10 +340,9 @@ const GEODESIC_PROBE: f64 = 0.1;
 /// `step` with geodesic acceleration (Transtrum and Sethna, "Improvements to the
 /// Levenberg-Marquardt algorithm for nonlinear least-squares minimization", 2012): the residual's
 /// second derivative along the step, `r_vv`, measured by finite differences from one more
-/// evaluation, gives the correction `a = -(damped)^-1 J^T r_vv`, and the step becomes
-/// `step + a / 2`, which follows a curved valley instead of leaving it along its tangent. `None`
-/// if the damped normal matrix is not positive definite. The caller still accepts the step only if
-/// it lowers the cost.
+/// evaluation, gives the correction `a = -(damped)^-1 J^T r_vv` (`damped`: the factors the step
+/// was solved with), and the step becomes `step + a / 2`, which follows a curved valley instead of
+/// leaving it along its tangent. The caller still accepts the step only if it lowers the cost.
 ///
 /// Measured on 500 near-collinear configurations (`DENSE_SCALE=2 seeding_stress nearcoll 500`),
 /// the default grid's seeds without it lost 3 types and found 6 roots longer than the dense
@@ -333,9 +354,9 @@ fn accelerated(
     p: &Params,
     res: &Vector6<f64>,
     jac: &[(Vector3<f64>, Vector3<f64>); 5],
-    damped: &Matrix5<f64>,
+    damped: &Ldl,
     step: &Vector5<f64>,
-) -> Option<Vector5<f64>> {
+) -> Vector5<f64> {
     let h = GEODESIC_PROBE;
     let probe = Evaluation::new(frame, &(p + step * h)).residual;
     let mut along = Vector6::zeros();
@@ -343,8 +364,7 @@ fn accelerated(
         along += Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z) * *s;
     }
     let second = ((probe - res) / h - along) * (2.0 / h);
-    let correction = solve_spd(damped, &(-gradient(jac, &second)))?;
-    Some(step + correction * 0.5)
+    step + damped.solve(&(-gradient(jac, &second))) * 0.5
 }
 
 #[cfg(test)]
