@@ -41,9 +41,10 @@ FIGURE4 = {
     "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
 }
 # Near-collinear with opposite headings (the start heads away from the goal, which heads back):
-# the slowest plan of the 5 000 configurations that `seeding_stress` draws from its costliest
-# families (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each, seed 42; it is nearcoll case
-# 480), about 0.7 ms of solver time, 90x the paper's example.
+# nearcoll case 480 of `seeding_stress` (seed 42), the slowest plan of its 500-case runs and
+# within a tenth of the slowest of the 5 000 configurations it draws from its costliest families
+# (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each: nearcoll case 565). About 0.6 ms of
+# CPU per request, 40x the paper's example in the solver's instructions.
 NEAR_COLLINEAR = {
     "start": {"position": [0, 0, 0], "direction": [-0.8114296956672175, 0.58168578844542, -0.05677580919755219]},
     "goal": {

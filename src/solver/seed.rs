@@ -39,6 +39,8 @@ pub struct SeedOptions {
     pub cap_rows: usize,
     /// How many rows each uniform row of the U-turn cap becomes (1: no refinement). Near a half
     /// turn the other arc's chord turns fastest with `x`, and two roots can be a few degrees apart.
+    /// Unlike the pole rings, this is needed whatever the directions: without it where their lines
+    /// were more than 45 degrees apart, a `vplane` root in 500 was 1.8 m longer.
     pub cap_subdivision: usize,
     /// Extra rows between the last uniform row and the U-turn pole, at `pi - h f` for
     /// `f = 10^(-1/2), 10^(-1), ...` with `h` the uniform spacing. They resolve roots within a
@@ -66,8 +68,8 @@ const DEFAULT_POLE_RINGS: usize = 6;
 /// it seed the roots there. Over 3 000 cases of each `seeding_stress` family, the search with only
 /// these rings finds the same roots as with all six, as often no longer than the 16 times denser
 /// search; at half these angles one `vplane` root in 3 000 cases was 0.58 m longer, at a quarter
-/// one in 500. It takes 13 % off a random configuration's plan and 20-35 % off near-U-turn ones
-/// (BENCHMARKS.md, "Session 7").
+/// one in 500. Against all six rings it takes 13 % of the instructions off a plan of the `random`
+/// family and 20 % off one of the `uturn` family (BENCHMARKS.md, "Session 7").
 pub const RINGS_ANGLE: f64 = 2.0 * PI / DEFAULT_POLAR_ROWS as f64;
 
 /// The default options' [`SeedOptions::polar_rows`].
