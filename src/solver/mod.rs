@@ -11,7 +11,7 @@
 //!    actually converged to, whatever type its seed was for. A seed whose iterate enters the basin
 //!    of a root already found ([`BASIN`]) is dropped there. Near-collinear problems, whose roots
 //!    sit in long curved valleys, are polished with geodesic acceleration, and there a seed is
-//!    also dropped where it joins the path of an earlier seed to a root ([`Trail`]).
+//!    also dropped where it joins the path of an earlier seed to a root (`Trail`).
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
 //!    count. For each type the shortest verified root is reported; [`plan_with_roots_until`] also
 //!    keeps every distinct one ([`Roots`]).
@@ -587,10 +587,11 @@ struct Buffers {
 /// seed is dropped there instead. The first [`Trail::SKIPPED`] iterates of a seed, which are still
 /// descending into a valley rather than moving along its floor, are neither tested nor kept.
 ///
-/// On the slowest of 5 000 configurations of the five costliest `seeding_stress` families, this
-/// takes the plan from 5.07 M to 3.91 M instructions; the mean over 100 near-collinear cases is
-/// unchanged (BENCHMARKS.md, "Session 7"). Against the denser search no type is lost and no root
-/// lengthened (`seeding_stress`, `nearcoll` and `nearcoll5`).
+/// On `nearcoll` case 480 of `seeding_stress`, the slowest plan of its 500-case runs, this takes
+/// the plan from 5.07 M to 3.91 M instructions; the mean over 100 near-collinear cases is
+/// unchanged (BENCHMARKS.md, "Session 7"). Over 3 000 cases each of `nearcoll` and `nearcoll5`
+/// the search finds the same roots with and without it, and against a reference of twice the
+/// usual density (500 cases each) none is lost or longer.
 #[derive(Default)]
 struct Trail(Vec<Params>);
 

@@ -66,9 +66,9 @@ const DEFAULT_POLE_RINGS: usize = 6;
 ///
 /// Farther apart, the other arc's chord is smooth on the scale of that ring, and the rows outside
 /// it seed the roots there. Over 3 000 cases of each `seeding_stress` family, the search with only
-/// these rings finds the same roots as with all six, as often no longer than the 16 times denser
-/// search; at half these angles one `vplane` root in 3 000 cases was 0.58 m longer, at a quarter
-/// one in 500. Against all six rings it takes 13 % of the instructions off a plan of the `random`
+/// these rings finds what it finds with all six: every type the 16 times denser search finds, and
+/// the same few roots longer than that search's. At half these angles one more `vplane` root in
+/// 3 000 cases was longer (0.58 m), at a quarter one in 500. Against all six rings it takes 13 % of the instructions off a plan of the `random`
 /// family and 20 % off one of the `uturn` family (BENCHMARKS.md, "Session 7").
 pub const RINGS_ANGLE: f64 = 2.0 * PI / DEFAULT_POLAR_ROWS as f64;
 
@@ -77,7 +77,8 @@ const DEFAULT_POLAR_ROWS: usize = 32;
 
 impl Default for SeedOptions {
     /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density, and
-    /// six rings down to 0.006 degrees from the U-turn: checked against a grid 16 times finer on
+    /// six rings down to 0.006 degrees from the U-turn (of which a problem's search takes those it
+    /// needs, [`RINGS_ANGLE`]): checked against a grid 16 times finer on
     /// adversarial configurations (near-U-turn families: one difference, of 1e-6 m, in 8000
     /// type-cases; random, just-feasible, planar and vertical families: none in 4000 each).
     fn default() -> Self {
