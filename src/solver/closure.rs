@@ -244,8 +244,8 @@ pub(crate) struct Root {
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
 /// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (called
 /// with every accepted iterate that has not converged; used to stop a seed that has entered the
-/// basin of a root already found). The unknowns where `free` is
-/// false are held at their seed values (used to keep both arcs in one chosen plane).
+/// basin of a root already found). The unknowns where `free` is false are held at their seed
+/// values (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of

@@ -68,9 +68,16 @@ const DEFAULT_POLE_RINGS: usize = 6;
 /// it seed the roots there. Over 3 000 cases of each `seeding_stress` family, the search with only
 /// these rings finds what it finds with all six: every type the 16 times denser search finds, and
 /// the same few roots longer than that search's. At half these angles one more `vplane` root in
-/// 3 000 cases was longer (0.58 m), at a quarter one in 500. Against all six rings it takes 13 % of the instructions off a plan of the `random`
-/// family and 20 % off one of the `uturn` family (BENCHMARKS.md, "Session 7").
+/// 3 000 cases was longer (0.58 m), at a quarter one in 500. Against all six rings it takes 13 %
+/// of the instructions off a plan of the `random` family and 20 % off one of the `uturn` family
+/// (BENCHMARKS.md, "Session 7").
 pub const RINGS_ANGLE: f64 = 2.0 * PI / DEFAULT_POLAR_ROWS as f64;
+
+/// How far from the U-turn pole ring `i` lies, `h f_i` with `f_i = 10^(-i/2)`, for the uniform row
+/// spacing `h`; ring 0 is the last uniform row, a whole spacing away.
+fn ring_distance(h: f64, i: usize) -> f64 {
+    h * 10f64.powf(-0.5 * i as f64)
+}
 
 /// The default options' [`SeedOptions::polar_rows`].
 const DEFAULT_POLAR_ROWS: usize = 32;
@@ -163,7 +170,7 @@ impl Tables {
             let parts = if j >= first_cap_row && j + 1 < polar { split } else { 1 };
             thetas.extend((0..parts).map(|i| h * (j as f64 + i as f64 / parts as f64)));
         }
-        thetas.extend((1..=opts.pole_rings).map(|i| PI - h * 10f64.powf(-0.5 * i as f64)));
+        thetas.extend((1..=opts.pole_rings).map(|i| PI - ring_distance(h, i)));
         thetas.push(PI);
         let full = opts.azimuth_columns.max(3);
         let mut rows: Vec<Row> = Vec::with_capacity(thetas.len());
@@ -199,7 +206,7 @@ impl Tables {
         let cos = problem.start().direction.dot(&problem.goal().direction).abs();
         let apart = cos.min(1.0).acos();
         let rings = (1..=DEFAULT_POLE_RINGS)
-            .take_while(|&i| apart < RINGS_ANGLE * 10f64.powf(-0.5 * (i - 1) as f64))
+            .take_while(|&i| apart < 2.0 * ring_distance(PI / DEFAULT_POLAR_ROWS as f64, i - 1))
             .count();
         let tables = DEFAULT[rings]
             .get_or_init(|| Tables::new(&SeedOptions { pole_rings: rings, ..SeedOptions::default() }));
