@@ -57,7 +57,7 @@ use std::fmt;
 use nalgebra::{Unit, Vector3};
 
 use crate::deadline::{Deadline, Stopped};
-use crate::model::Problem;
+use crate::model::{Problem, scaled_norm};
 use closure::{Root, polish_unless};
 use geometry::{Frame, Params, inclination, sin_inclination};
 pub use seed::{RINGS_ANGLE, SeedOptions};
@@ -387,7 +387,9 @@ pub const NEAR_COLLINEAR_ANGLE: f64 = 5.0 * PI / 180.0;
 /// The larger of the two directions' distances from the start-goal line, forwards or backwards,
 /// as the sine of the angle (`|v x line|`): 0 for a collinear configuration.
 fn off_line(problem: &Problem) -> f64 {
-    let line = (problem.goal().position - problem.start().position).normalize();
+    // Scaled first: the plain norm of a displacement near 1e-300 underflows to 0.
+    let displacement = problem.goal().position - problem.start().position;
+    let line = displacement / scaled_norm(&displacement);
     let off = |v: &Unit<Vector3<f64>>| v.cross(&line).norm();
     off(&problem.start().direction).max(off(&problem.goal().direction))
 }
@@ -683,7 +685,8 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root
         end: xf,
         length: r2 * a2,
     };
-    let straight_length = (p2 - p1).norm();
+    // Scaled: the plain norm of a straight near 1e-300 long underflows to 0.
+    let straight_length = scaled_norm(&(p2 - p1));
     CscPath {
         kind,
         initial,

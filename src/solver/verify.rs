@@ -11,7 +11,7 @@ use nalgebra::{Rotation3, Vector3};
 use thiserror::Error;
 
 use super::{Arc, ArcKind, CscPath};
-use crate::model::{Problem, Vehicle};
+use crate::model::{Problem, Vehicle, scaled_norm};
 
 /// Position tolerance relative to the problem's size `|Xf - X0| + r_v`.
 pub const POSITION_REL_TOL: f64 = 1e-8;
@@ -107,7 +107,7 @@ enum Measure {
 
 impl Checker {
     fn position(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
-        self.scalar(Measure::Position, part, what, (a - b).norm())
+        self.scalar(Measure::Position, part, what, scaled_norm(&(a - b)))
     }
 
     fn direction(&mut self, part: &'static str, what: &'static str, a: &Vector3<f64>, b: &Vector3<f64>) -> R {
@@ -208,7 +208,7 @@ pub fn angle_fits(kind: ArcKind, angle: f64) -> bool {
 
 fn check_arc(c: &mut Checker, vehicle: &Vehicle, arc: &Arc, kind: ArcKind, name: &'static str) -> R {
     let radial = arc.start - arc.center;
-    let off_circle = (radial.norm() - arc.radius).abs();
+    let off_circle = (scaled_norm(&radial) - arc.radius).abs();
     c.scalar(Measure::Position, name, "start is one radius from the centre", off_circle)?;
     c.scalar(Measure::Position, name, "start lies in the plane of the axis", radial.dot(&arc.axis).abs())?;
     let end = Rotation3::from_axis_angle(&arc.axis, arc.angle) * radial + arc.center;

@@ -159,6 +159,30 @@ fn far_from_the_origin_and_far_apart_stays_exact() {
     assert!(l > p.distance() && l < p.distance() + PI * r_v(), "{l}");
 }
 
+/// The paper's example scaled down to 1e-300 m: every length scales with it. The plain norm of a
+/// displacement that small underflows (its squares leave the normal range), which once made the
+/// straight segment 0 m long and a path shorter than the straight line (found by the fuzzer).
+#[test]
+fn a_problem_near_1e_300_metres_is_the_same_problem_scaled() {
+    let scale = 1e-300;
+    let v = paper_vehicle();
+    let tiny = Vehicle::from_radii(v.horizontal_radius() * scale, v.vertical_radius() * scale).unwrap();
+    let (v1, v2) = (Vector3::new(0.0, 1.0, 0.0), Vector3::new(0.8270, -0.3678, 0.4252));
+    let xf = Vector3::new(300.0, 400.0, 500.0);
+    let ours = plan(&problem(Vector3::zeros(), v1, xf * scale, v2, tiny));
+    let reference = plan(&problem(Vector3::zeros(), v1, xf, v2, v));
+    for i in 0..4 {
+        let (a, b) = (length(&ours, i).expect("found at 1e-300"), length(&reference, i).unwrap());
+        assert_relative_eq!(a / scale, b, max_relative = 1e-9);
+    }
+    let straight = ours.path(csc3d::solver::CscType::ALL[0]).unwrap().straight.length;
+    assert_relative_eq!(
+        straight / scale,
+        reference.path(csc3d::solver::CscType::ALL[0]).unwrap().straight.length,
+        max_relative = 1e-9
+    );
+}
+
 #[test]
 fn a_vehicle_with_nearly_equal_radii_is_handled() {
     let v = Vehicle::from_radii(100.0, 100.0 * (1.0 + 1e-9)).unwrap();
