@@ -205,6 +205,12 @@ impl RadiusLaw {
         (self.c * (s + q), self.c * (1.0 + s / q))
     }
 
+    /// `(c, m)` of `r(s) = c (s + sqrt(m + s^2))`, for code that evaluates the law itself (the
+    /// seeding's vector kernel), in the same operations as [`RadiusLaw::radius`].
+    pub(crate) fn coefficients(&self) -> (f64, f64) {
+        (self.c, self.m)
+    }
+
     /// The same law with lengths divided by `unit`.
     pub fn scaled(&self, unit: f64) -> Self {
         Self { c: self.c / unit, m: self.m }

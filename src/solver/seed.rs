@@ -376,6 +376,78 @@ fn merits_of(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
     out
 }
 
+/// [`merits_of`] in AVX2 instructions, written out: the compiler vectorises the portable lanes'
+/// products and quotients, but not their square roots, minima and clamps, which stayed four scalar
+/// instructions each. The same IEEE operations in the same order (no fused multiply-add), so the
+/// same bits; the test of the cell merits compares the two.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn merits_avx2(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
+    use std::arch::x86_64::*;
+    const _: () = assert!(LANES == 4);
+    // SAFETY: each load reads the four f64 of a `[f64; LANES]`.
+    let load = |a: &[f64; LANES]| unsafe { _mm256_loadu_pd(a.as_ptr()) };
+    let splat = |a: f64| _mm256_set1_pd(a);
+    let (mul, add, sub) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd);
+    let (st, ct, sb, cb, r1) = (load(&c.st), load(&c.ct), load(&c.sb), load(&c.cb), load(&c.r1));
+    let one = splat(1.0);
+    let one_minus_ct = sub(one, ct);
+    let [mut x, mut d1] = [[one; 3]; 2];
+    for i in 0..3 {
+        let n = add(mul(splat(k.e1[i]), cb), mul(splat(k.e2[i]), sb));
+        x[i] = add(mul(splat(k.v1[i]), ct), mul(n, st));
+        d1[i] = mul(add(mul(splat(k.v1[i]), st), mul(n, one_minus_ct)), r1);
+    }
+    let v = k.v2.map(splat);
+    let dot =
+        |a: &[__m256d; 3], b: &[__m256d; 3]| add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2]));
+    // `clamp(-1, 1)`: `max(-1, q)` and `min(1, q)` return `q` where it is NaN, as `clamp` does.
+    let cos2 = _mm256_min_pd(one, _mm256_max_pd(splat(-1.0), dot(&v, &x)));
+    let rej = [0, 1, 2].map(|i| sub(x[i], mul(v[i], cos2)));
+    let s2 = dot(&rej, &rej);
+    let inv = _mm256_div_pd(one, _mm256_sqrt_pd(s2));
+    let ux = sub(mul(v[1], x[2]), mul(v[2], x[1]));
+    let uy = sub(mul(v[2], x[0]), mul(v[0], x[2]));
+    // `f64::min(q, 1)` is 1 where `q` is NaN; so is `min(q, 1)` here.
+    let sin_psi = _mm256_min_pd(mul(_mm256_sqrt_pd(add(mul(ux, ux), mul(uy, uy))), inv), one);
+    let (law_c, law_m) = k.law.coefficients();
+    let r2 = mul(splat(law_c), add(sin_psi, _mm256_sqrt_pd(add(splat(law_m), mul(sin_psi, sin_psi)))));
+    let one_minus_cos2 = sub(one, cos2);
+    let degenerate = _mm256_cmp_pd::<_CMP_LT_OQ>(s2, splat(1e-24));
+    let d2 = [0, 1, 2].map(|i| {
+        let chord = mul(add(mul(v[i], mul(s2, inv)), mul(rej[i], mul(one_minus_cos2, inv))), r2);
+        _mm256_blendv_pd(chord, mul(splat(k.degenerate_chord[i]), one_minus_cos2), degenerate)
+    });
+    let d = k.d.map(splat);
+    let infinite = splat(f64::INFINITY);
+    let types = TYPE_SIGN_VALUES.map(|(s1, s2)| {
+        // `d - d1 s1 - d2 s2` with `s = +-1`: the products are exact, and `a - (-b)` is `a + b`.
+        let w = [0, 1, 2].map(|i| {
+            let partial = if s1 > 0.0 { sub(d[i], d1[i]) } else { add(d[i], d1[i]) };
+            if s2 > 0.0 { sub(partial, d2[i]) } else { add(partial, d2[i]) }
+        });
+        let along = dot(&w, &x);
+        let merit = sub(one, _mm256_div_pd(mul(along, along), dot(&w, &w)));
+        let ahead = _mm256_cmp_pd::<_CMP_GT_OQ>(along, _mm256_setzero_pd());
+        _mm256_cvtpd_ps(_mm256_blendv_pd(infinite, merit, ahead))
+    });
+    // Lanes are cells, one vector per type: transpose to one vector per cell.
+    let (lo01, hi01) = (_mm_unpacklo_ps(types[0], types[1]), _mm_unpackhi_ps(types[0], types[1]));
+    let (lo23, hi23) = (_mm_unpacklo_ps(types[2], types[3]), _mm_unpackhi_ps(types[2], types[3]));
+    let cells = [
+        _mm_movelh_ps(lo01, lo23),
+        _mm_movehl_ps(lo23, lo01),
+        _mm_movelh_ps(hi01, hi23),
+        _mm_movehl_ps(hi23, hi01),
+    ];
+    let mut out = [[0.0f32; 4]; LANES];
+    for (o, cell) in out.iter_mut().zip(cells) {
+        // SAFETY: stores the four f32 of one cell into its `[f32; 4]`.
+        unsafe { _mm_storeu_ps(o.as_mut_ptr(), cell) };
+    }
+    out
+}
+
 /// Parameters `(a, b)` of an initial-type arc (`short` or long) ending with tangent `x`.
 fn initial_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: bool) -> (f64, f64) {
     let (_, t, n) = short_arc_from_tangent(basis, frame, x);
@@ -434,9 +506,8 @@ pub(crate) fn seeds(
     let Scratch { merit, sampled, minima, .. } = &mut scratch;
     minima.clear();
     for &(j, k, index) in sampled.iter() {
-        let minimum = cone.grid.local_minima(merit, j, k, index);
-        if minimum != [false; 4] {
-            let bits = (0..4).fold(0u8, |bits, t| bits | u8::from(minimum[t]) << t);
+        let bits = cone.grid.local_minima(merit, j, k, index);
+        if bits != 0 {
             minima.push((j, k, index, bits));
         }
     }
@@ -607,10 +678,10 @@ impl<'a> Cone<'a> {
     /// where `W` is behind `x`), into `scratch.merit`.
     ///
     /// The cells go [`LANES`] at a time through [`merits_of`], written lane by lane so that the
-    /// compiler turns each step into one vector instruction; where the processor has AVX2 (checked
-    /// once, at run time) the same code is compiled for it, four cells to an instruction instead of
-    /// two. Both builds do the same IEEE operations in the same order (no fused multiply-add), so
-    /// the merits, and so the seeds, are the same bits on every machine.
+    /// compiler turns most steps into vector instructions; where the processor has AVX2 (checked
+    /// once, at run time) they go through [`merits_avx2`] instead, the same steps in explicit
+    /// four-lane instructions. Both do the same IEEE operations in the same order (no fused
+    /// multiply-add), so the merits, and so the seeds, are the same bits on every machine.
     fn cell_merits(&self, scratch: &mut Scratch) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -624,11 +695,21 @@ impl<'a> Cone<'a> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn cell_merits_avx2(&self, scratch: &mut Scratch) {
-        self.cell_merits_lanes(scratch);
+        self.cell_merits_with(scratch, |k, c| merits_avx2(k, c));
     }
 
     #[inline(always)]
     fn cell_merits_lanes(&self, scratch: &mut Scratch) {
+        self.cell_merits_with(scratch, merits_of);
+    }
+
+    /// The cells' merits with `kernel`, [`merits_of`] or its AVX2 form.
+    #[inline(always)]
+    fn cell_merits_with(
+        &self,
+        scratch: &mut Scratch,
+        kernel: impl Fn(&MeritConstants, &CellLanes) -> [[f32; 4]; LANES],
+    ) {
         let Scratch { merit, sampled, column_radius, .. } = scratch;
         let constants = MeritConstants::new(self.frame);
         for chunk in sampled.chunks(LANES) {
@@ -645,7 +726,7 @@ impl<'a> Cone<'a> {
                 cells.cb[l] = cb;
                 cells.r1[l] = column_radius[k].expect("set when the cell was visited");
             }
-            let merits = merits_of(&constants, &cells);
+            let merits = kernel(&constants, &cells);
             for (l, &(_, _, index)) in chunk.iter().enumerate() {
                 merit[index] = merits[l];
             }
@@ -816,29 +897,19 @@ impl Grid<'_> {
     }
 
     /// For each of the four types, whether cell `(j, k)` (at `index`) is no worse than every
-    /// sampled neighbour (the azimuth wraps around; the pole is adjacent to every cell of row 1).
-    /// Ties go to the earlier cell, so a flat plateau yields one seed rather than many. The four
-    /// types are compared side by side, which the compiler turns into vector instructions.
+    /// sampled neighbour (the azimuth wraps around; the pole is adjacent to every cell of row 1):
+    /// bit `t` is set where it is a minimum of type `t`. Ties go to the earlier cell, so a flat
+    /// plateau yields one seed rather than many. The four types are compared side by side
+    /// ([`not_beaten`]).
     ///
     /// Every row but the pole (row 0, one cell, just before row 1) has the same width, so the
     /// neighbours in the rows above and below are one width away.
-    fn local_minima(&self, merit: &[[f32; 4]], j: usize, k: usize, index: usize) -> [bool; 4] {
-        let m = merit[index];
-        let mut minimum = [true; 4];
+    fn local_minima(&self, merit: &[[f32; 4]], j: usize, k: usize, index: usize) -> u8 {
+        let m = &merit[index];
         // A neighbour beats (j, k) if it is smaller, or equal and earlier in row-major order.
-        // (Merits are never NaN: infinite where not sampled, else in [0, 1].)
-        let compare = |minimum: &mut [bool; 4], i: usize, earlier: bool| {
-            let other = merit[i];
-            if earlier {
-                for t in 0..4 {
-                    minimum[t] &= other[t] > m[t];
-                }
-            } else {
-                for t in 0..4 {
-                    minimum[t] &= other[t] >= m[t];
-                }
-            }
-        };
+        let compare =
+            |minimum: &mut u8, i: usize, earlier: bool| *minimum &= not_beaten(&merit[i], m, earlier);
+        let mut minimum = 0b1111;
         let hi = self.rows.len() - 1;
         if j == 0 {
             if hi >= 1 {
@@ -855,7 +926,7 @@ impl Grid<'_> {
         compare(&mut minimum, row_start + left, left < k);
         compare(&mut minimum, row_start + right, right < k);
         // Most cells are beaten in their own row for every type already.
-        if minimum == [false; 4] {
+        if minimum == 0 {
             return minimum;
         }
         if j > self.lo {
@@ -877,6 +948,35 @@ impl Grid<'_> {
         }
         minimum
     }
+}
+
+/// Bit `t` set where `other`'s merit of type `t` does not beat `m`'s: is larger, or, unless
+/// `other` comes `earlier`, equal. (Merits are never NaN: infinite where not sampled, else in
+/// `[0, 1]`.) On x86-64 one SSE comparison of the four types; elsewhere [`not_beaten_by_type`].
+#[inline(always)]
+fn not_beaten(other: &[f32; 4], m: &[f32; 4], earlier: bool) -> u8 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_cmpge_ps, _mm_cmpgt_ps, _mm_loadu_ps, _mm_movemask_ps};
+        // SAFETY: SSE is part of x86-64 (every build enables it), and each load reads the four
+        // f32 of a `[f32; 4]`.
+        unsafe {
+            let (o, m) = (_mm_loadu_ps(other.as_ptr()), _mm_loadu_ps(m.as_ptr()));
+            let not_beaten = if earlier { _mm_cmpgt_ps(o, m) } else { _mm_cmpge_ps(o, m) };
+            _mm_movemask_ps(not_beaten) as u8
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    not_beaten_by_type(other, m, earlier)
+}
+
+/// [`not_beaten`], type by type.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn not_beaten_by_type(other: &[f32; 4], m: &[f32; 4], earlier: bool) -> u8 {
+    (0..4).fold(0, |bits, t| {
+        let kept = if earlier { other[t] > m[t] } else { other[t] >= m[t] };
+        bits | u8::from(kept) << t
+    })
 }
 
 fn type_index(short1: bool, short2: bool) -> usize {
@@ -948,6 +1048,70 @@ mod tests {
             }
         }
         assert!(compared > 20_000, "only {compared} merits compared");
+    }
+
+    /// Where `x` is `v2` or `-v2` the final chord takes its degenerate form: on the pole row when
+    /// both directions are the same, on the U-turn row when they are opposite. Both builds agree
+    /// there too, bit for bit. (With `v1` along an axis, the pole's `x` is `v2` exactly, and the
+    /// general formula would be NaN there.)
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_merits_are_the_portable_ones_where_the_final_chord_degenerates() {
+        use crate::model::{Pose, Problem, Vehicle};
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let tables = Tables::new(&SeedOptions::default());
+        let vehicle = Vehicle::from_performance(12.0, 1.6, 9.81).unwrap();
+        let v1 = Vector3::x();
+        let mut degenerate = 0;
+        let across = v1.cross(&Vector3::z()).normalize();
+        // Goals on or near the line of v2, so that the pole and the U-turn row are sampled.
+        for (v2, goal) in [(v1, v1 * 4.5), (-v1, -v1 * 4.5 + across)] {
+            let goal = goal * vehicle.vertical_radius();
+            let start = Pose::new(Vector3::zeros(), v1).unwrap();
+            let problem = Problem::new(start, Pose::new(goal, v2).unwrap(), vehicle).unwrap();
+            let frame = Frame::new(&problem);
+            let cone = Cone::new(&frame, Chart::Forward, &tables).expect("rows within the cone");
+            let mut scratch = Scratch::default();
+            cone.sample_cells(&mut scratch);
+            cone.cell_merits_lanes(&mut scratch);
+            let portable = scratch.merit.clone();
+            // SAFETY: the processor has AVX2, checked above.
+            unsafe { cone.cell_merits_avx2(&mut scratch) };
+            for &(j, k, index) in &scratch.sampled {
+                let row = &tables.rows[j];
+                let x = frame.b1.v * row.ct + cone.normal(k) * row.st;
+                degenerate += usize::from((x - frame.b2.v * frame.b2.v.dot(&x)).norm_squared() < 1e-24);
+                let (a, b) = (portable[index], scratch.merit[index]);
+                assert!(
+                    a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "v2 = {v2:?}, cell ({j}, {k}): portable {a:?}, AVX2 {b:?}"
+                );
+            }
+        }
+        assert!(degenerate >= 2, "only {degenerate} cells with x = +-v2");
+    }
+
+    #[test]
+    fn one_comparison_of_the_four_types_is_four_comparisons() {
+        let values = [0.0, 1e-7, 0.25, 0.25, 1.0, f32::INFINITY];
+        let mut cases = 0;
+        for a in values {
+            for b in values {
+                for earlier in [false, true] {
+                    let other = [a, b, a, f32::INFINITY];
+                    let m = [b, b, 0.25, a];
+                    assert_eq!(
+                        not_beaten(&other, &m, earlier),
+                        not_beaten_by_type(&other, &m, earlier),
+                        "{other:?} against {m:?}, earlier {earlier}"
+                    );
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 72);
     }
 
     #[test]
