@@ -573,12 +573,45 @@ impl<'a> Cone<'a> {
     }
 
     /// Stage 2: the cells of the cone's rows that the cone bounds cannot exclude, into
-    /// `scratch.sampled`, their merits reset to infinite (never sampled) and each visited column's
-    /// radius into `scratch.column_radius`.
+    /// `scratch.sampled` (their merits are infinite, never sampled), and what the cell bounds and
+    /// merits need of each column into `scratch.columns`.
     ///
     /// Within a row, `x . D = A + B cos(b - phi)`: the sampled columns are one arc of azimuths,
-    /// bounded first for the row as a whole, then cell by cell.
+    /// bounded first for the row as a whole, then cell by cell ([`CellBound::keeps`]). Where the
+    /// processor has AVX2 (checked once, at run time) the cells of a row are bounded four at a
+    /// time ([`CellBound::row_avx2`]), in the same operations, so the same cells are sampled.
     fn sample_cells(&self, scratch: &mut Scratch) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { self.sample_cells_avx2(scratch) };
+            return;
+        }
+        self.sample_cells_with(scratch, CellBound::row);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sample_cells_avx2(&self, scratch: &mut Scratch) {
+        self.sample_cells_with(scratch, |bound, row, columns, range, sampled| {
+            bound.row_avx2(row, columns, range, sampled)
+        });
+    }
+
+    /// [`Cone::sample_cells`] with `cells_of_row`, [`CellBound::row`] or its AVX2 form, for
+    /// every row but the pole's.
+    #[inline(always)]
+    fn sample_cells_with(
+        &self,
+        scratch: &mut Scratch,
+        cells_of_row: impl Fn(
+            &CellBound,
+            &RowBound,
+            &Columns,
+            std::ops::Range<usize>,
+            &mut Vec<(usize, usize, usize)>,
+        ),
+    ) {
         let Self { frame, tables, dist, dhat, cos_limit, .. } = *self;
         let rows = &tables.rows;
         let (margin, cos_margin, sin_margin) = (tables.margin, tables.cos_margin, tables.sin_margin);
@@ -586,7 +619,7 @@ impl<'a> Cone<'a> {
         let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
         let phi = de2.atan2(de1).rem_euclid(TAU);
         let spread = de1.hypot(de2);
-        let Scratch { merit, sampled, column_dots, column_radius, .. } = scratch;
+        let Scratch { merit, sampled, columns, .. } = scratch;
         // Every cell is infinite between searches (`seeds` resets the ones it sampled), so only a
         // larger table needs new cells.
         let cells = self.grid.cells();
@@ -599,13 +632,22 @@ impl<'a> Cone<'a> {
         // the per-column parts are tabulated once, so a cell is tested without building x.
         let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
         let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
-        let inv_dist = 1.0 / dist;
         let half_column = PI / tables.cols.len() as f64;
-        column_radius.clear();
-        column_radius.resize(tables.cols.len(), None);
-        column_dots.clear();
-        column_dots
-            .extend(tables.cols.iter().map(|&(_, sb, cb)| (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2)));
+        columns.fill(tables.cols.len(), |k| {
+            let (_, sb, cb) = tables.cols[k];
+            let radius = self.radius(k);
+            // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
+            // cell the plane angle moves by at most half a column, and the radius (in units of
+            // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi).
+            (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius)
+        });
+        let bound = CellBound {
+            cos_limit,
+            inv_dist: 1.0 / dist,
+            margin,
+            sin_margin,
+            cos_margin_squared: cos_margin * cos_margin,
+        };
         for (j, row) in rows.iter().enumerate().take(self.grid.rows.len()).skip(self.grid.lo) {
             let cols = row.width;
             // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
@@ -634,42 +676,24 @@ impl<'a> Cone<'a> {
                 if last - first + 1 >= cols as i64 {
                     0..cols
                 } else {
-                    // Shift into non-negative indices; the loop below wraps them.
+                    // Shift into non-negative indices; the columns' tables wrap them.
                     let start = first.rem_euclid(cols as i64) as usize;
                     start..start + (last - first + 1) as usize
                 }
             };
-            let (row_d, row_v2) = (row.ct * v1_d, row.ct * v1_v2);
-            for kk in range {
-                // kk < 2 cols: the range starts within the row and is shorter than it.
-                let k = if kk >= cols { kk - cols } else { kk };
-                let (col_d, col_v2) = column_dots[k];
-                let along_d = row_d + row.st * col_d;
-                if along_d < cos_limit {
-                    continue;
-                }
-                // Tighter, per cell: a root has sin(angle(x, D)) <= (|d1| + |d2|) / |D| with
-                // |d2| <= 2 r_v sin(t2/2), t2 = angle(v2, x); allow half a cell of slack in x. The
-                // cell is skipped when angle(x, D) > asin(bound) + margin, that is when
-                // along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin), tested squared.
-                //
-                // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
-                // cell the plane angle moves by at most half a column, and the radius (in units of
-                // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi). At
-                // the pole the plane is free and only r1 <= r_v holds.
-                let r1 = match column_radius[k] {
-                    Some(r) => r,
-                    None => *column_radius[k].insert(self.radius(k)),
-                };
-                let chord1 = if cols == 1 { chord1 } else { chord1 * (r1 + half_column).min(1.0) };
-                let chord2 = 2.0 * (0.5 * (1.0 - (row_v2 + row.st * col_v2))).max(0.0).sqrt() + margin;
-                let bound = (chord1 + chord2) * inv_dist;
-                let lhs = along_d + bound * sin_margin;
-                if bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * (cos_margin * cos_margin))
-                {
-                    continue;
-                }
-                sampled.push((j, k, self.grid.index(j, k)));
+            let row_bound = RowBound {
+                j,
+                offset: row.offset,
+                cols,
+                st: row.st,
+                d: row.ct * v1_d,
+                v2: row.ct * v1_v2,
+                chord1,
+            };
+            if cols == 1 {
+                bound.row(&row_bound, columns, range, sampled);
+            } else {
+                cells_of_row(&bound, &row_bound, columns, range, sampled);
             }
         }
     }
@@ -710,7 +734,7 @@ impl<'a> Cone<'a> {
         scratch: &mut Scratch,
         kernel: impl Fn(&MeritConstants, &CellLanes) -> [[f32; 4]; LANES],
     ) {
-        let Scratch { merit, sampled, column_radius, .. } = scratch;
+        let Scratch { merit, sampled, columns, .. } = scratch;
         let constants = MeritConstants::new(self.frame);
         for chunk in sampled.chunks(LANES) {
             // A short last chunk repeats its last cell; only the real ones are stored.
@@ -724,7 +748,7 @@ impl<'a> Cone<'a> {
                 cells.ct[l] = row.ct;
                 cells.sb[l] = sb;
                 cells.cb[l] = cb;
-                cells.r1[l] = column_radius[k].expect("set when the cell was visited");
+                cells.r1[l] = columns.radius[k];
             }
             let merits = kernel(&constants, &cells);
             for (l, &(_, _, index)) in chunk.iter().enumerate() {
@@ -806,6 +830,164 @@ impl<'a> Cone<'a> {
     }
 }
 
+/// What [`Cone::sample_cells`] needs of each azimuth column of a chart. The first three are
+/// tabulated twice over (and a few more), so that a row's range of columns, which may wrap past
+/// the last, reads them in order, [`LANES`] at a time.
+#[derive(Default)]
+struct Columns {
+    /// The part of `x . D` (`D` a unit vector) that depends on the azimuth.
+    d: Vec<f64>,
+    /// The part of `x . v2` that depends on the azimuth.
+    v2: Vec<f64>,
+    /// The initial chord's bound over a cell, as a fraction of `2 r_v sin(t/2)`:
+    /// `min(r1 + half a column, 1)`.
+    chord: Vec<f64>,
+    /// The initial arc's radius (`r / r_v`), once per column.
+    radius: Vec<f64>,
+}
+
+impl Columns {
+    /// The tables of `cols` columns, from `(d, v2, chord, radius)` of each.
+    fn fill(&mut self, cols: usize, column: impl Fn(usize) -> (f64, f64, f64, f64)) {
+        let Self { d, v2, chord, radius } = self;
+        for table in [&mut *d, &mut *v2, &mut *chord, &mut *radius] {
+            table.clear();
+        }
+        for k in 0..cols {
+            let (dk, v2k, chordk, radiusk) = column(k);
+            d.push(dk);
+            v2.push(v2k);
+            chord.push(chordk);
+            radius.push(radiusk);
+        }
+        for table in [d, v2, chord] {
+            table.extend_from_within(..);
+            table.extend_from_within(..LANES.min(cols));
+        }
+    }
+}
+
+/// What the per-cell bound of [`Cone::sample_cells`] needs of the chart.
+struct CellBound {
+    /// `cos` of the cone's half-angle widened by half a grid diagonal.
+    cos_limit: f64,
+    /// `1 / |D|` (units of `r_v`).
+    inv_dist: f64,
+    /// Half a grid diagonal, its sine and its cosine squared.
+    margin: f64,
+    sin_margin: f64,
+    cos_margin_squared: f64,
+}
+
+/// What the per-cell bound needs of a row.
+struct RowBound {
+    j: usize,
+    /// Index of the row's first cell in the grid.
+    offset: usize,
+    cols: usize,
+    /// `sin t`.
+    st: f64,
+    /// The parts of `x . D` and `x . v2` that depend on the polar angle.
+    d: f64,
+    v2: f64,
+    /// The initial chord's bound over the row's cells, over `r1` (units of `r_v`).
+    chord1: f64,
+}
+
+impl CellBound {
+    /// Whether the cell of `row` in the column with the given table entries can hold a root.
+    ///
+    /// A root has `sin(angle(x, D)) <= (|d1| + |d2|) / |D|` with `|d2| <= 2 r_v sin(t2/2)`,
+    /// `t2 = angle(v2, x)`; half a cell of slack is allowed in `x`. The cell is skipped when
+    /// `angle(x, D) > asin(bound) + margin`, that is when
+    /// `along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin)`, tested squared. At the pole
+    /// the plane is free and only `r1 <= r_v` holds.
+    #[inline(always)]
+    fn keeps(&self, row: &RowBound, col_d: f64, col_v2: f64, col_chord: f64) -> bool {
+        let along_d = row.d + row.st * col_d;
+        if along_d < self.cos_limit {
+            return false;
+        }
+        let chord1 = if row.cols == 1 { row.chord1 } else { row.chord1 * col_chord };
+        let chord2 = 2.0 * (0.5 * (1.0 - (row.v2 + row.st * col_v2))).max(0.0).sqrt() + self.margin;
+        let bound = (chord1 + chord2) * self.inv_dist;
+        let lhs = along_d + bound * self.sin_margin;
+        !(bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * self.cos_margin_squared))
+    }
+
+    /// The cells of `row` in the columns `range` (unwrapped: up to twice the row's width) that
+    /// [`CellBound::keeps`], into `sampled`.
+    fn row(
+        &self,
+        row: &RowBound,
+        columns: &Columns,
+        range: std::ops::Range<usize>,
+        sampled: &mut Vec<(usize, usize, usize)>,
+    ) {
+        for kk in range {
+            if self.keeps(row, columns.d[kk], columns.v2[kk], columns.chord[kk]) {
+                let k = if kk >= row.cols { kk - row.cols } else { kk };
+                sampled.push((row.j, k, row.offset + k));
+            }
+        }
+    }
+
+    /// [`CellBound::row`] four cells at a time, in AVX2 instructions: the same operations as
+    /// [`CellBound::keeps`] in the same order, so the same cells.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn row_avx2(
+        &self,
+        row: &RowBound,
+        columns: &Columns,
+        range: std::ops::Range<usize>,
+        sampled: &mut Vec<(usize, usize, usize)>,
+    ) {
+        use std::arch::x86_64::*;
+        const _: () = assert!(LANES == 4);
+        let splat = |a: f64| _mm256_set1_pd(a);
+        let (mul, add, sub, lt) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_cmp_pd::<_CMP_LT_OQ>);
+        let (st, row_d, row_v2, chord1) = (splat(row.st), splat(row.d), splat(row.v2), splat(row.chord1));
+        let (one, zero) = (splat(1.0), _mm256_setzero_pd());
+        let (cos_limit, inv_dist, margin) = (splat(self.cos_limit), splat(self.inv_dist), splat(self.margin));
+        let (sin_margin, cos_margin_squared) = (splat(self.sin_margin), splat(self.cos_margin_squared));
+        let tables = columns.d.len().min(columns.v2.len()).min(columns.chord.len());
+        assert!(range.end + LANES - 1 <= tables, "columns {range:?} of tables of {tables}");
+        let mut kk = range.start;
+        while kk < range.end {
+            // SAFETY: kk < range.end, and each table holds range.end + LANES - 1 entries or more,
+            // checked above.
+            let (col_d, col_v2, col_chord) = unsafe {
+                (
+                    _mm256_loadu_pd(columns.d.as_ptr().add(kk)),
+                    _mm256_loadu_pd(columns.v2.as_ptr().add(kk)),
+                    _mm256_loadu_pd(columns.chord.as_ptr().add(kk)),
+                )
+            };
+            let along_d = add(row_d, mul(st, col_d));
+            // `max(q, 0)` is 0 where `q` is NaN, as `f64::max(q, 0)` is.
+            let inner = _mm256_max_pd(mul(splat(0.5), sub(one, add(row_v2, mul(st, col_v2)))), zero);
+            let chord2 = add(mul(splat(2.0), _mm256_sqrt_pd(inner)), margin);
+            let bound = mul(add(mul(chord1, col_chord), chord2), inv_dist);
+            let lhs = add(along_d, mul(bound, sin_margin));
+            let behind = _mm256_or_pd(
+                lt(lhs, zero),
+                lt(mul(lhs, lhs), mul(sub(one, mul(bound, bound)), cos_margin_squared)),
+            );
+            let skipped = _mm256_or_pd(lt(along_d, cos_limit), _mm256_and_pd(lt(bound, one), behind));
+            let lanes = (range.end - kk).min(LANES);
+            let mut kept = !_mm256_movemask_pd(skipped) as u32 & ((1 << lanes) - 1);
+            while kept != 0 {
+                let kx = kk + kept.trailing_zeros() as usize;
+                let k = if kx >= row.cols { kx - row.cols } else { kx };
+                sampled.push((row.j, k, row.offset + k));
+                kept &= kept - 1;
+            }
+            kk += LANES;
+        }
+    }
+}
+
 /// An upper bound of `acos(q)` for `q` in `[-1, 1]`, within 1e-4 of it: Abramowitz and Stegun
 /// 4.4.45 (error at most 6.7e-5), widened by that error. The column range it sets only needs to
 /// cover the cells that qualify, and a row's range costs a libm call less this way.
@@ -865,10 +1047,8 @@ struct Scratch {
     /// `(row, column, index in the grid, bits)` of the sampled cells that are a local minimum of
     /// some type: bit `t` is set where it is one of type `t`.
     minima: Vec<(usize, usize, usize, u8)>,
-    /// Per column, the parts of `x . D` and `x . v2` that depend on the azimuth.
-    column_dots: Vec<(f64, f64)>,
-    /// Per column, the initial arc's radius (`r / r_v`) once a cell of the column was visited.
-    column_radius: Vec<Option<f64>>,
+    /// What the cell bounds and merits need of each column.
+    columns: Columns,
     found: Vec<(f32, usize, usize)>,
 }
 
@@ -1091,6 +1271,44 @@ mod tests {
             }
         }
         assert!(degenerate >= 2, "only {degenerate} cells with x = +-v2");
+    }
+
+    /// The AVX2 cell bounds sample the cells the portable ones do, in the same order, on random
+    /// configurations and in every chart.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_cell_bounds_sample_the_cells_of_the_portable_ones() {
+        use crate::model::{Pose, Problem, Vehicle};
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
+        let tables = Tables::new(&SeedOptions::default());
+        let (mut sampled, mut searches) = (0, 0);
+        for case in 0..300 {
+            let mut unit = || Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let (d, v1, v2) = (unit(), unit(), unit());
+            let vehicle = Vehicle::from_performance(12.0, 1.1 + next(), 9.81).unwrap();
+            let d = d * vehicle.vertical_radius() * (4.01 + 60.0 * next() * next());
+            let start = Pose::new(Vector3::zeros(), v1).unwrap();
+            let problem = Problem::new(start, Pose::new(d, v2).unwrap(), vehicle).unwrap();
+            let (frame, reversed) = (Frame::new(&problem), Frame::new(&problem.reversed()));
+            for (frame, chart) in [
+                (&frame, Chart::Forward),
+                (&reversed, Chart::ReversedCap),
+                (&reversed, Chart::ReversedLoopCap),
+            ] {
+                let Some(cone) = Cone::new(frame, chart, &tables) else { continue };
+                let (mut portable, mut avx2) = (Scratch::default(), Scratch::default());
+                cone.sample_cells_with(&mut portable, CellBound::row);
+                // SAFETY: the processor has AVX2, checked above.
+                unsafe { cone.sample_cells_avx2(&mut avx2) };
+                assert_eq!(portable.sampled, avx2.sampled, "case {case}, {chart:?}: portable, then AVX2");
+                sampled += portable.sampled.len();
+                searches += 1;
+            }
+        }
+        assert!(sampled > 30_000 && searches > 400, "only {sampled} cells in {searches} searches");
     }
 
     #[test]
