@@ -148,6 +148,9 @@ pub(crate) struct Tables {
     loop_cap_end: usize,
     /// `(b, sin b, cos b)` of the azimuth columns, shared by every row (the pole uses column 0).
     cols: Vec<(f64, f64, f64)>,
+    /// `sin b` and `cos b` of the columns twice over, and a few more, as [`Columns`].
+    wrapped_sin: Vec<f64>,
+    wrapped_cos: Vec<f64>,
     /// Half a grid diagonal (radians): how far a root can be from its nearest sample.
     margin: f64,
     cos_margin: f64,
@@ -180,19 +183,25 @@ impl Tables {
             let offset = rows.last().map_or(0, |r| r.offset + r.width);
             rows.push(Row { theta, st, ct, half_sin: (0.5 * theta).sin(), width, offset });
         }
-        let cols = (0..full)
+        let cols: Vec<(f64, f64, f64)> = (0..full)
             .map(|k| {
                 let b = TAU * k as f64 / full as f64;
                 let (sb, cb) = b.sin_cos();
                 (b, sb, cb)
             })
             .collect();
+        let wrapped = |f: fn(&(f64, f64, f64)) -> f64| {
+            let mut table: Vec<f64> = cols.iter().map(f).collect();
+            wrap(&mut table);
+            table
+        };
+        let (wrapped_sin, wrapped_cos) = (wrapped(|c| c.1), wrapped(|c| c.2));
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
         let margin = 0.5 * h.hypot(TAU / full as f64);
         let (sin_margin, cos_margin) = margin.sin_cos();
-        Self { rows, cap_start, loop_cap_end, cols, margin, cos_margin, sin_margin }
+        Self { rows, cap_start, loop_cap_end, cols, wrapped_sin, wrapped_cos, margin, cos_margin, sin_margin }
     }
 
     /// The tables for `problem` with `opts`: for the default options, shared tables with the
@@ -376,20 +385,22 @@ fn merits_of(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
     out
 }
 
-/// [`merits_of`] in AVX2 instructions, written out: the compiler vectorises the portable lanes'
-/// products and quotients, but not their square roots, minima and clamps, which stayed four scalar
+/// [`merits_of`] in AVX2 instructions, written out, for cells whose polar and azimuth sines and
+/// cosines and initial radius are the lanes of `st`, `ct`, `sb`, `cb` and `r1`: the four types'
+/// merits of each cell, one vector per cell. The compiler vectorises the portable lanes' products
+/// and quotients, but not their square roots, minima and clamps, which stayed four scalar
 /// instructions each. The same IEEE operations in the same order (no fused multiply-add), so the
-/// same bits; the test of the cell merits compares the two.
+/// same bits; the tests of the cell merits compare the two.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn merits_avx2(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
+fn merits_avx2(
+    k: &MeritConstants,
+    [st, ct, sb, cb, r1]: [std::arch::x86_64::__m256d; 5],
+) -> [std::arch::x86_64::__m128; LANES] {
     use std::arch::x86_64::*;
     const _: () = assert!(LANES == 4);
-    // SAFETY: each load reads the four f64 of a `[f64; LANES]`.
-    let load = |a: &[f64; LANES]| unsafe { _mm256_loadu_pd(a.as_ptr()) };
     let splat = |a: f64| _mm256_set1_pd(a);
     let (mul, add, sub) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd);
-    let (st, ct, sb, cb, r1) = (load(&c.st), load(&c.ct), load(&c.sb), load(&c.cb), load(&c.r1));
     let one = splat(1.0);
     let one_minus_ct = sub(one, ct);
     let [mut x, mut d1] = [[one; 3]; 2];
@@ -434,18 +445,12 @@ fn merits_avx2(k: &MeritConstants, c: &CellLanes) -> [[f32; 4]; LANES] {
     // Lanes are cells, one vector per type: transpose to one vector per cell.
     let (lo01, hi01) = (_mm_unpacklo_ps(types[0], types[1]), _mm_unpackhi_ps(types[0], types[1]));
     let (lo23, hi23) = (_mm_unpacklo_ps(types[2], types[3]), _mm_unpackhi_ps(types[2], types[3]));
-    let cells = [
+    [
         _mm_movelh_ps(lo01, lo23),
         _mm_movehl_ps(lo23, lo01),
         _mm_movelh_ps(hi01, hi23),
         _mm_movehl_ps(hi23, hi01),
-    ];
-    let mut out = [[0.0f32; 4]; LANES];
-    for (o, cell) in out.iter_mut().zip(cells) {
-        // SAFETY: stores the four f32 of one cell into its `[f32; 4]`.
-        unsafe { _mm_storeu_ps(o.as_mut_ptr(), cell) };
-    }
-    out
+    ]
 }
 
 /// Parameters `(a, b)` of an initial-type arc (`short` or long) ending with tangent `x`.
@@ -484,9 +489,10 @@ pub(crate) enum Chart {
 /// The search runs in stages, each below with its own function:
 /// 1. [`Cone::new`]: the chart's rows whose circle of directions can reach the cone that holds
 ///    every root;
-/// 2. [`Cone::sample_cells`]: within them, the cells that the cone bounds (per row, then per cell)
+/// 2. [`CellBound::row`]: within them, the cells that the cone bounds (per row, then per cell)
 ///    cannot exclude;
-/// 3. [`Cone::cell_merits`]: the four types' merits at those cells;
+/// 3. [`Cone::cell_merits`]: the four types' merits at those cells (where the processor has AVX2,
+///    stages 2 and 3 are one pass, [`CellBound::row_avx2`]);
 /// 4. [`Grid::local_minima`]: which cells are local minima of which types;
 /// 5. [`Cone::pick_seeds`]: the best minima of each type as closure parameters of the forward
 ///    problem.
@@ -502,7 +508,6 @@ pub(crate) fn seeds(
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
     let mut scratch = SCRATCH.take();
     cone.sample_cells(&mut scratch);
-    cone.cell_merits(&mut scratch);
     let Scratch { merit, sampled, minima, .. } = &mut scratch;
     minima.clear();
     for &(j, k, index) in sampled.iter() {
@@ -572,14 +577,17 @@ impl<'a> Cone<'a> {
         self.frame.vehicle.radius(sin_inclination(&(b1.e2 * cb - b1.e1 * sb)))
     }
 
-    /// Stage 2: the cells of the cone's rows that the cone bounds cannot exclude, into
-    /// `scratch.sampled` (their merits are infinite, never sampled), and what the cell bounds and
-    /// merits need of each column into `scratch.columns`.
+    /// Stages 2 and 3: the cells of the cone's rows that the cone bounds cannot exclude, into
+    /// `scratch.sampled` (the other cells' merits stay infinite), and their merits into
+    /// `scratch.merit`.
     ///
     /// Within a row, `x . D = A + B cos(b - phi)`: the sampled columns are one arc of azimuths,
     /// bounded first for the row as a whole, then cell by cell ([`CellBound::keeps`]). Where the
-    /// processor has AVX2 (checked once, at run time) the cells of a row are bounded four at a
-    /// time ([`CellBound::row_avx2`]), in the same operations, so the same cells are sampled.
+    /// processor has AVX2 (checked once, at run time) the cells of a row are bounded and their
+    /// merits computed four at a time, in one pass ([`CellBound::row_avx2`]); elsewhere the cells
+    /// are bounded one by one and then their merits computed ([`Cone::cell_merits`]). The two do
+    /// the same IEEE operations in the same order (no fused multiply-add), so the same cells are
+    /// sampled, their merits are the same bits, and so are the seeds, on every machine.
     fn sample_cells(&self, scratch: &mut Scratch) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -587,19 +595,28 @@ impl<'a> Cone<'a> {
             unsafe { self.sample_cells_avx2(scratch) };
             return;
         }
-        self.sample_cells_with(scratch, CellBound::row);
+        self.sample_cells_portable(scratch);
+    }
+
+    /// [`Cone::sample_cells`] without AVX2: stage 2, then stage 3.
+    fn sample_cells_portable(&self, scratch: &mut Scratch) {
+        self.sample_cells_with(scratch, |bound, row, columns, range, sampled, _| {
+            bound.row(row, columns, range, sampled)
+        });
+        self.cell_merits(scratch);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn sample_cells_avx2(&self, scratch: &mut Scratch) {
-        self.sample_cells_with(scratch, |bound, row, columns, range, sampled| {
-            bound.row_avx2(row, columns, range, sampled)
+        let constants = MeritConstants::new(self.frame);
+        self.sample_cells_with(scratch, |bound, row, columns, range, sampled, merit| {
+            bound.row_avx2(row, columns, range, sampled, merit, &constants)
         });
     }
 
-    /// [`Cone::sample_cells`] with `cells_of_row`, [`CellBound::row`] or its AVX2 form, for
-    /// every row but the pole's.
+    /// Stage 2 with `cells_of_row` for the cells of each row, [`CellBound::row`] or
+    /// [`CellBound::row_avx2`] (which is given the merit grid).
     #[inline(always)]
     fn sample_cells_with(
         &self,
@@ -610,6 +627,7 @@ impl<'a> Cone<'a> {
             &Columns,
             std::ops::Range<usize>,
             &mut Vec<(usize, usize, usize)>,
+            &mut [[f32; 4]],
         ),
     ) {
         let Self { frame, tables, dist, dhat, cos_limit, .. } = *self;
@@ -639,9 +657,11 @@ impl<'a> Cone<'a> {
             // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
             // cell the plane angle moves by at most half a column, and the radius (in units of
             // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi).
-            (cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius)
+            [cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius]
         });
         let bound = CellBound {
+            sb: &tables.wrapped_sin,
+            cb: &tables.wrapped_cos,
             cos_limit,
             inv_dist: 1.0 / dist,
             margin,
@@ -681,59 +701,17 @@ impl<'a> Cone<'a> {
                     start..start + (last - first + 1) as usize
                 }
             };
-            let row_bound = RowBound {
-                j,
-                offset: row.offset,
-                cols,
-                st: row.st,
-                d: row.ct * v1_d,
-                v2: row.ct * v1_v2,
-                chord1,
-            };
-            if cols == 1 {
-                bound.row(&row_bound, columns, range, sampled);
-            } else {
-                cells_of_row(&bound, &row_bound, columns, range, sampled);
-            }
+            let (d, v2) = (row.ct * v1_d, row.ct * v1_v2);
+            let row_bound = RowBound { j, offset: row.offset, cols, st: row.st, ct: row.ct, d, v2, chord1 };
+            cells_of_row(&bound, &row_bound, columns, range, sampled, merit);
         }
     }
 
     /// Stage 3: the merit `sin^2(angle(x, W))` of each sampled cell for the four types (infinite
-    /// where `W` is behind `x`), into `scratch.merit`.
-    ///
-    /// The cells go [`LANES`] at a time through [`merits_of`], written lane by lane so that the
-    /// compiler turns most steps into vector instructions; where the processor has AVX2 (checked
-    /// once, at run time) they go through [`merits_avx2`] instead, the same steps in explicit
-    /// four-lane instructions. Both do the same IEEE operations in the same order (no fused
-    /// multiply-add), so the merits, and so the seeds, are the same bits on every machine.
+    /// where `W` is behind `x`), into `scratch.merit`: the cells go [`LANES`] at a time through
+    /// [`merits_of`], written lane by lane so that the compiler turns most steps into vector
+    /// instructions.
     fn cell_merits(&self, scratch: &mut Scratch) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            unsafe { self.cell_merits_avx2(scratch) };
-            return;
-        }
-        self.cell_merits_lanes(scratch);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn cell_merits_avx2(&self, scratch: &mut Scratch) {
-        self.cell_merits_with(scratch, |k, c| merits_avx2(k, c));
-    }
-
-    #[inline(always)]
-    fn cell_merits_lanes(&self, scratch: &mut Scratch) {
-        self.cell_merits_with(scratch, merits_of);
-    }
-
-    /// The cells' merits with `kernel`, [`merits_of`] or its AVX2 form.
-    #[inline(always)]
-    fn cell_merits_with(
-        &self,
-        scratch: &mut Scratch,
-        kernel: impl Fn(&MeritConstants, &CellLanes) -> [[f32; 4]; LANES],
-    ) {
         let Scratch { merit, sampled, columns, .. } = scratch;
         let constants = MeritConstants::new(self.frame);
         for chunk in sampled.chunks(LANES) {
@@ -743,14 +721,14 @@ impl<'a> Cone<'a> {
             for l in 0..LANES {
                 let (j, k, _) = cell(l);
                 let row = &self.tables.rows[j];
-                let (_, sb, cb) = self.tables.cols[k];
                 cells.st[l] = row.st;
                 cells.ct[l] = row.ct;
+                let (_, sb, cb) = self.tables.cols[k];
                 cells.sb[l] = sb;
                 cells.cb[l] = cb;
                 cells.r1[l] = columns.radius[k];
             }
-            let merits = kernel(&constants, &cells);
+            let merits = merits_of(&constants, &cells);
             for (l, &(_, _, index)) in chunk.iter().enumerate() {
                 merit[index] = merits[l];
             }
@@ -830,9 +808,9 @@ impl<'a> Cone<'a> {
     }
 }
 
-/// What [`Cone::sample_cells`] needs of each azimuth column of a chart. The first three are
-/// tabulated twice over (and a few more), so that a row's range of columns, which may wrap past
-/// the last, reads them in order, [`LANES`] at a time.
+/// What [`Cone::sample_cells`] needs of each azimuth column of a chart, tabulated twice over
+/// (and a few more, [`wrap`]), so that a row's range of columns, which may wrap past the last,
+/// reads them in order, [`LANES`] at a time.
 #[derive(Default)]
 struct Columns {
     /// The part of `x . D` (`D` a unit vector) that depends on the azimuth.
@@ -842,33 +820,47 @@ struct Columns {
     /// The initial chord's bound over a cell, as a fraction of `2 r_v sin(t/2)`:
     /// `min(r1 + half a column, 1)`.
     chord: Vec<f64>,
-    /// The initial arc's radius (`r / r_v`), once per column.
+    /// The initial arc's radius (`r / r_v`).
     radius: Vec<f64>,
 }
 
 impl Columns {
-    /// The tables of `cols` columns, from `(d, v2, chord, radius)` of each.
-    fn fill(&mut self, cols: usize, column: impl Fn(usize) -> (f64, f64, f64, f64)) {
+    /// The tables of `cols` columns, from `[d, v2, chord, radius]` of each.
+    fn fill(&mut self, cols: usize, column: impl Fn(usize) -> [f64; 4]) {
         let Self { d, v2, chord, radius } = self;
         for table in [&mut *d, &mut *v2, &mut *chord, &mut *radius] {
             table.clear();
         }
         for k in 0..cols {
-            let (dk, v2k, chordk, radiusk) = column(k);
+            let [dk, v2k, chordk, radiusk] = column(k);
             d.push(dk);
             v2.push(v2k);
             chord.push(chordk);
             radius.push(radiusk);
         }
-        for table in [d, v2, chord] {
-            table.extend_from_within(..);
-            table.extend_from_within(..LANES.min(cols));
+        for table in [d, v2, chord, radius] {
+            wrap(table);
         }
     }
 }
 
+/// `table` of a row's columns followed by itself and by its first [`LANES`] entries (or all, if
+/// fewer): a range of columns starting in the row and shorter than it can be read in order, and
+/// [`LANES`] at a time from any of them.
+fn wrap(table: &mut Vec<f64>) {
+    let cols = table.len();
+    table.extend_from_within(..);
+    table.extend_from_within(..LANES.min(cols));
+}
+
 /// What the per-cell bound of [`Cone::sample_cells`] needs of the chart.
-struct CellBound {
+struct CellBound<'a> {
+    /// [`Tables`]' `sin b` and `cos b` of the columns, wrapped as [`Columns`] (for the merits of
+    /// [`CellBound::row_avx2`]).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    sb: &'a [f64],
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    cb: &'a [f64],
     /// `cos` of the cone's half-angle widened by half a grid diagonal.
     cos_limit: f64,
     /// `1 / |D|` (units of `r_v`).
@@ -885,8 +877,9 @@ struct RowBound {
     /// Index of the row's first cell in the grid.
     offset: usize,
     cols: usize,
-    /// `sin t`.
+    /// `sin t` and `cos t`.
     st: f64,
+    ct: f64,
     /// The parts of `x . D` and `x . v2` that depend on the polar angle.
     d: f64,
     v2: f64,
@@ -894,7 +887,7 @@ struct RowBound {
     chord1: f64,
 }
 
-impl CellBound {
+impl CellBound<'_> {
     /// Whether the cell of `row` in the column with the given table entries can hold a root.
     ///
     /// A root has `sin(angle(x, D)) <= (|d1| + |d2|) / |D|` with `|d2| <= 2 r_v sin(t2/2)`,
@@ -932,8 +925,11 @@ impl CellBound {
         }
     }
 
-    /// [`CellBound::row`] four cells at a time, in AVX2 instructions: the same operations as
-    /// [`CellBound::keeps`] in the same order, so the same cells.
+    /// [`CellBound::row`] and [`Cone::cell_merits`] four cells at a time, in AVX2 instructions:
+    /// the same operations as [`CellBound::keeps`] and [`merits_of`] in the same order, so the
+    /// same cells and the same merits, stored into `merit`. The merits of four neighbouring
+    /// columns cost one pass of [`merits_avx2`] whether one or four of them are sampled, and need
+    /// no gathering of the cells' sines and cosines, which cost more than the merits themselves.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn row_avx2(
@@ -942,33 +938,38 @@ impl CellBound {
         columns: &Columns,
         range: std::ops::Range<usize>,
         sampled: &mut Vec<(usize, usize, usize)>,
+        merit: &mut [[f32; 4]],
+        constants: &MeritConstants,
     ) {
         use std::arch::x86_64::*;
         const _: () = assert!(LANES == 4);
         let splat = |a: f64| _mm256_set1_pd(a);
         let (mul, add, sub, lt) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_cmp_pd::<_CMP_LT_OQ>);
-        let (st, row_d, row_v2, chord1) = (splat(row.st), splat(row.d), splat(row.v2), splat(row.chord1));
+        let (st, ct, row_d, row_v2) = (splat(row.st), splat(row.ct), splat(row.d), splat(row.v2));
         let (one, zero) = (splat(1.0), _mm256_setzero_pd());
         let (cos_limit, inv_dist, margin) = (splat(self.cos_limit), splat(self.inv_dist), splat(self.margin));
         let (sin_margin, cos_margin_squared) = (splat(self.sin_margin), splat(self.cos_margin_squared));
-        let tables = columns.d.len().min(columns.v2.len()).min(columns.chord.len());
+        let tables: [&[f64]; 6] =
+            [&columns.d, &columns.v2, &columns.chord, &columns.radius, self.sb, self.cb];
+        let tables = tables.map(<[f64]>::len).into_iter().min().unwrap_or(0);
         assert!(range.end + LANES - 1 <= tables, "columns {range:?} of tables of {tables}");
+        // SAFETY: kk < range.end, and each table holds range.end + LANES - 1 entries or more,
+        // checked above.
+        let load = |table: &[f64], kk: usize| unsafe { _mm256_loadu_pd(table.as_ptr().add(kk)) };
         let mut kk = range.start;
         while kk < range.end {
-            // SAFETY: kk < range.end, and each table holds range.end + LANES - 1 entries or more,
-            // checked above.
-            let (col_d, col_v2, col_chord) = unsafe {
-                (
-                    _mm256_loadu_pd(columns.d.as_ptr().add(kk)),
-                    _mm256_loadu_pd(columns.v2.as_ptr().add(kk)),
-                    _mm256_loadu_pd(columns.chord.as_ptr().add(kk)),
-                )
+            let along_d = add(row_d, mul(st, load(&columns.d, kk)));
+            // At the pole the plane is free, and the chord's bound is the row's.
+            let chord1 = if row.cols == 1 {
+                splat(row.chord1)
+            } else {
+                mul(splat(row.chord1), load(&columns.chord, kk))
             };
-            let along_d = add(row_d, mul(st, col_d));
             // `max(q, 0)` is 0 where `q` is NaN, as `f64::max(q, 0)` is.
-            let inner = _mm256_max_pd(mul(splat(0.5), sub(one, add(row_v2, mul(st, col_v2)))), zero);
+            let inner =
+                _mm256_max_pd(mul(splat(0.5), sub(one, add(row_v2, mul(st, load(&columns.v2, kk))))), zero);
             let chord2 = add(mul(splat(2.0), _mm256_sqrt_pd(inner)), margin);
-            let bound = mul(add(mul(chord1, col_chord), chord2), inv_dist);
+            let bound = mul(add(chord1, chord2), inv_dist);
             let lhs = add(along_d, mul(bound, sin_margin));
             let behind = _mm256_or_pd(
                 lt(lhs, zero),
@@ -977,11 +978,18 @@ impl CellBound {
             let skipped = _mm256_or_pd(lt(along_d, cos_limit), _mm256_and_pd(lt(bound, one), behind));
             let lanes = (range.end - kk).min(LANES);
             let mut kept = !_mm256_movemask_pd(skipped) as u32 & ((1 << lanes) - 1);
-            while kept != 0 {
-                let kx = kk + kept.trailing_zeros() as usize;
-                let k = if kx >= row.cols { kx - row.cols } else { kx };
-                sampled.push((row.j, k, row.offset + k));
-                kept &= kept - 1;
+            if kept != 0 {
+                let cells = [st, ct, load(self.sb, kk), load(self.cb, kk), load(&columns.radius, kk)];
+                let merits = merits_avx2(constants, cells);
+                while kept != 0 {
+                    let lane = kept.trailing_zeros() as usize;
+                    let k = if kk + lane >= row.cols { kk + lane - row.cols } else { kk + lane };
+                    let index = row.offset + k;
+                    // SAFETY: stores the four f32 of one cell into its `[f32; 4]`.
+                    unsafe { _mm_storeu_ps(merit[index].as_mut_ptr(), merits[lane]) };
+                    sampled.push((row.j, k, index));
+                    kept &= kept - 1;
+                }
             }
             kk += LANES;
         }
@@ -1186,8 +1194,7 @@ mod tests {
             let frame = Frame::new(&problem);
             let Some(cone) = Cone::new(&frame, Chart::Forward, &tables) else { continue };
             let mut scratch = Scratch::default();
-            cone.sample_cells(&mut scratch);
-            cone.cell_merits_lanes(&mut scratch);
+            cone.sample_cells_portable(&mut scratch);
             for &(j, k, index) in &scratch.sampled {
                 let row = &tables.rows[j];
                 let n1 = cone.normal(k);
@@ -1211,15 +1218,15 @@ mod tests {
             }
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
-                let portable = scratch.merit.clone();
-                scratch.merit.iter_mut().for_each(|m| *m = [f32::NAN; 4]);
-                for &(_, _, index) in &scratch.sampled {
-                    scratch.merit[index] = [0.0; 4];
-                }
+                let mut avx2 = Scratch::default();
                 // SAFETY: the processor has AVX2, checked just above.
-                unsafe { cone.cell_merits_avx2(&mut scratch) };
+                unsafe { cone.sample_cells_avx2(&mut avx2) };
+                assert_eq!(
+                    scratch.sampled, avx2.sampled,
+                    "case {case}: the cells sampled, portable then AVX2"
+                );
                 for &(j, k, index) in &scratch.sampled {
-                    let (a, b) = (portable[index], scratch.merit[index]);
+                    let (a, b) = (scratch.merit[index], avx2.merit[index]);
                     assert!(
                         a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
                         "case {case}, cell ({j}, {k}): portable {a:?}, AVX2 {b:?}"
@@ -1254,11 +1261,10 @@ mod tests {
             let frame = Frame::new(&problem);
             let cone = Cone::new(&frame, Chart::Forward, &tables).expect("rows within the cone");
             let mut scratch = Scratch::default();
-            cone.sample_cells(&mut scratch);
-            cone.cell_merits_lanes(&mut scratch);
+            cone.sample_cells_portable(&mut scratch);
             let portable = scratch.merit.clone();
             // SAFETY: the processor has AVX2, checked above.
-            unsafe { cone.cell_merits_avx2(&mut scratch) };
+            unsafe { cone.sample_cells_avx2(&mut scratch) };
             for &(j, k, index) in &scratch.sampled {
                 let row = &tables.rows[j];
                 let x = frame.b1.v * row.ct + cone.normal(k) * row.st;
@@ -1273,8 +1279,8 @@ mod tests {
         assert!(degenerate >= 2, "only {degenerate} cells with x = +-v2");
     }
 
-    /// The AVX2 cell bounds sample the cells the portable ones do, in the same order, on random
-    /// configurations and in every chart.
+    /// The AVX2 pass samples the cells the portable bounds do, in the same order, with the same
+    /// merits, on random configurations and in every chart.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_cell_bounds_sample_the_cells_of_the_portable_ones() {
@@ -1300,10 +1306,17 @@ mod tests {
             ] {
                 let Some(cone) = Cone::new(frame, chart, &tables) else { continue };
                 let (mut portable, mut avx2) = (Scratch::default(), Scratch::default());
-                cone.sample_cells_with(&mut portable, CellBound::row);
+                cone.sample_cells_portable(&mut portable);
                 // SAFETY: the processor has AVX2, checked above.
                 unsafe { cone.sample_cells_avx2(&mut avx2) };
                 assert_eq!(portable.sampled, avx2.sampled, "case {case}, {chart:?}: portable, then AVX2");
+                for &(j, k, index) in &portable.sampled {
+                    let (a, b) = (portable.merit[index], avx2.merit[index]);
+                    assert!(
+                        a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "case {case}, {chart:?}, cell ({j}, {k}): portable {a:?}, AVX2 {b:?}"
+                    );
+                }
                 sampled += portable.sampled.len();
                 searches += 1;
             }
