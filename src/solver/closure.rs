@@ -54,7 +54,7 @@ struct ArcState {
 }
 
 /// The state of an arc with `sin` and `cos` of its turn angle `a` and plane angle `b`.
-#[inline]
+#[inline(always)]
 fn arc_state(basis: &ArcBasis, vehicle: &RadiusLaw, (sa, ca): (f64, f64), (sb, cb): (f64, f64)) -> ArcState {
     let (n, u) = basis.normals_from(sb, cb);
     let s = sin_inclination(&u);
@@ -78,7 +78,9 @@ struct Evaluation {
     residual: Vector6<f64>,
 }
 
+// The evaluation and the steps built from it are inlined into both builds of [`polish_unless`].
 impl Evaluation {
+    #[inline(always)]
     fn new(frame: &Frame, p: &Params) -> Self {
         let v1 = frame.b1.v;
         let v2 = frame.b2.v;
@@ -100,6 +102,7 @@ impl Evaluation {
     }
 
     /// The Jacobian's columns `(position rows, tangent rows)`, one per unknown.
+    #[inline(always)]
     fn jacobian(&self, frame: &Frame) -> [(Vector3<f64>, Vector3<f64>); 5] {
         let (v1, v2) = (frame.b1.v, frame.b2.v);
         let Self { s1, s2, x1, chord1, x2, chord2, l, .. } = self;
@@ -136,6 +139,7 @@ fn jacobian(frame: &Frame, p: &Params) -> SMatrix<f64, 6, 5> {
 }
 
 /// `J^T J` and `J^T r` of the Jacobian columns `jac` (held unknowns zeroed) and residual `r`.
+#[inline(always)]
 fn normal_equations(
     jac: &[(Vector3<f64>, Vector3<f64>); 5],
     r: &Vector6<f64>,
@@ -154,6 +158,7 @@ fn normal_equations(
 }
 
 /// `J^T r` of the Jacobian columns `jac` and residual `r`.
+#[inline(always)]
 fn gradient(jac: &[(Vector3<f64>, Vector3<f64>); 5], r: &Vector6<f64>) -> Vector5<f64> {
     let (r_top, r_bottom) = (Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
     Vector5::from_fn(|i, _| jac[i].0.dot(&r_top) + jac[i].1.dot(&r_bottom))
@@ -253,7 +258,42 @@ pub(crate) struct Root {
 ///
 /// With `accelerate`, each step gets a second-order correction along it ([`accelerated`]); near a
 /// collinear configuration the roots lie in long, curved valleys where plain steps only creep.
+///
+/// Where the processor has AVX2 (checked at run time) the iteration runs in a build of this code
+/// for it: the compiler vectorises the evaluations' sines and cosines and the small products four
+/// lanes wide instead of two. It does the same IEEE operations in the same order (no fused
+/// multiply-add), so the roots are the same bits either way; a test compares the two.
 pub(crate) fn polish_unless(
+    frame: &Frame,
+    p: Params,
+    free: [bool; 5],
+    accelerate: bool,
+    abandon: impl FnMut(&Params) -> bool,
+) -> Option<Root> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { polish_avx2(frame, p, free, accelerate, abandon) };
+    }
+    polish(frame, p, free, accelerate, abandon)
+}
+
+/// [`polish`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn polish_avx2(
+    frame: &Frame,
+    p: Params,
+    free: [bool; 5],
+    accelerate: bool,
+    abandon: impl FnMut(&Params) -> bool,
+) -> Option<Root> {
+    polish(frame, p, free, accelerate, abandon)
+}
+
+/// The iteration of [`polish_unless`], inlined into each of its builds.
+#[inline(always)]
+fn polish(
     frame: &Frame,
     mut p: Params,
     free: [bool; 5],
@@ -349,6 +389,7 @@ const GEODESIC_PROBE: f64 = 0.1;
 /// search (one by 99 m), because seeds in a valley ran out of iterations; with it, none (and in
 /// 3 000 cases none lost, 4 roots 1.1e-6 to 1.1e-5 m longer). Elsewhere it costs an evaluation
 /// per step for little gain, so only near-collinear problems use it.
+#[inline(always)]
 fn accelerated(
     frame: &Frame,
     p: &Params,
@@ -434,6 +475,45 @@ mod tests {
         singular[(2, 2)] = 0.0;
         assert!(solve_spd(&singular, &Vector5::repeat(1.0)).is_none());
         assert!(solve_spd(&(Matrix5::identity() * f64::NAN), &Vector5::repeat(1.0)).is_none());
+    }
+
+    /// The AVX2 build of the iteration converges to the same roots as the portable one, bit for
+    /// bit, in the same number of iterations, and fails where it fails, from seeds all over the
+    /// parameter space, with and without acceleration, and with the planes held.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_iteration_is_the_portable_iteration() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut next = crate::solver::uniform(0x853c_49e6_748f_ea9b);
+        let (mut roots, mut failures) = (0, 0);
+        for case in 0..400 {
+            let v = Vehicle::from_performance(12.0 + 10.0 * next(), 1.1 + 2.0 * next(), 9.81).unwrap();
+            let mut unit = || Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let (v1, v2, d) = (unit(), unit(), unit());
+            let goal = d * v.vertical_radius() * (4.1 + 20.0 * next());
+            let s = Pose::new(Vector3::zeros(), v1).unwrap();
+            let f = Frame::new(&Problem::new(s, Pose::new(goal, v2).unwrap(), v).unwrap());
+            let seed = Params::new(6.0 * next(), 6.0 * next(), 6.0 * next(), 6.0 * next(), 10.0 * next());
+            let free = if case % 5 == 4 { [true, false, true, false, true] } else { [true; 5] };
+            let accelerate = case % 2 == 1;
+            let portable = polish(&f, seed, free, accelerate, |_| false);
+            // SAFETY: the processor has AVX2, checked above.
+            let avx2 = unsafe { polish_avx2(&f, seed, free, accelerate, |_| false) };
+            let bits = |r: &Option<Root>| {
+                r.map(|r| {
+                    (r.p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), r.residual.to_bits(), r.iterations)
+                })
+            };
+            assert_eq!(bits(&portable), bits(&avx2), "case {case}, seed {seed:?}: portable, then AVX2");
+            if portable.is_some() {
+                roots += 1;
+            } else {
+                failures += 1;
+            }
+        }
+        assert!(roots > 50 && failures > 20, "{roots} roots and {failures} failures: too few of either");
     }
 
     #[test]

@@ -98,6 +98,7 @@ impl Frame {
     /// Whether residual `res` has converged: positions relative to the problem's size, the
     /// tangent mismatch `x1 - x2` absolutely (it is a difference of unit vectors, and over a long
     /// straight a small angle becomes a large offset).
+    #[inline]
     pub fn converged(&self, res: &Vector6<f64>) -> bool {
         res.fixed_rows::<3>(0).amax() <= self.tolerance() && res.fixed_rows::<3>(3).amax() <= RESIDUAL_TOL
     }

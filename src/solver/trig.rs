@@ -39,7 +39,7 @@ const C5: f64 = 2.087_572_321_298_174_827_07e-9;
 const C6: f64 = -1.135_964_755_778_819_482_60e-11;
 
 /// `(sin x[i], cos x[i])` for four angles.
-#[inline]
+#[inline(always)]
 pub(crate) fn sincos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     let mut sin = [0.0; 4];
     let mut cos = [0.0; 4];
