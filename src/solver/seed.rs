@@ -573,6 +573,12 @@ impl<'a> Cone<'a> {
     /// normal `u(b) = v x n(b) = cos b e2 - sin b e1`.
     fn radius(&self, c: usize) -> f64 {
         let (_, sb, cb) = self.tables.cols[c];
+        self.radius_at(sb, cb)
+    }
+
+    /// [`Cone::radius`] of the column with `sin b = sb` and `cos b = cb`.
+    #[inline(always)]
+    fn radius_at(&self, sb: f64, cb: f64) -> f64 {
         let b1 = &self.frame.b1;
         self.frame.vehicle.radius(sin_inclination(&(b1.e2 * cb - b1.e1 * sb)))
     }
@@ -651,9 +657,9 @@ impl<'a> Cone<'a> {
         let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
         let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
         let half_column = PI / tables.cols.len() as f64;
-        columns.fill(tables.cols.len(), |k| {
-            let (_, sb, cb) = tables.cols[k];
-            let radius = self.radius(k);
+        let cols = tables.cols.len();
+        columns.fill(&tables.wrapped_sin[..cols], &tables.wrapped_cos[..cols], |sb, cb| {
+            let radius = self.radius_at(sb, cb);
             // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
             // cell the plane angle moves by at most half a column, and the radius (in units of
             // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi).
@@ -825,18 +831,18 @@ struct Columns {
 }
 
 impl Columns {
-    /// The tables of `cols` columns, from `[d, v2, chord, radius]` of each.
-    fn fill(&mut self, cols: usize, column: impl Fn(usize) -> [f64; 4]) {
+    /// The tables of the columns with `sin b` and `cos b` in `sin` and `cos`, from
+    /// `[d, v2, chord, radius]` of each: one loop over the columns, which the compiler vectorises.
+    #[inline(always)]
+    fn fill(&mut self, sin: &[f64], cos: &[f64], column: impl Fn(f64, f64) -> [f64; 4]) {
         let Self { d, v2, chord, radius } = self;
         for table in [&mut *d, &mut *v2, &mut *chord, &mut *radius] {
             table.clear();
+            table.resize(sin.len(), 0.0);
         }
-        for k in 0..cols {
-            let [dk, v2k, chordk, radiusk] = column(k);
-            d.push(dk);
-            v2.push(v2k);
-            chord.push(chordk);
-            radius.push(radiusk);
+        let tables = d.iter_mut().zip(v2.iter_mut()).zip(chord.iter_mut()).zip(radius.iter_mut());
+        for ((((d, v2), chord), radius), (&sb, &cb)) in tables.zip(sin.iter().zip(cos)) {
+            [*d, *v2, *chord, *radius] = column(sb, cb);
         }
         for table in [d, v2, chord, radius] {
             wrap(table);
