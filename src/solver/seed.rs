@@ -493,7 +493,7 @@ pub(crate) enum Chart {
 ///    cannot exclude;
 /// 3. [`Cone::cell_merits`]: the four types' merits at those cells (where the processor has AVX2,
 ///    stages 2 and 3 are one pass, [`CellBound::row_avx2`]);
-/// 4. [`Grid::local_minima`]: which cells are local minima of which types;
+/// 4. [`Grid::minima`]: which cells are local minima of which types;
 /// 5. [`Cone::pick_seeds`]: the best minima of each type as closure parameters of the forward
 ///    problem.
 pub(crate) fn seeds(
@@ -509,13 +509,7 @@ pub(crate) fn seeds(
     let mut scratch = SCRATCH.take();
     cone.sample_cells(&mut scratch);
     let Scratch { merit, sampled, minima, .. } = &mut scratch;
-    minima.clear();
-    for &(j, k, index) in sampled.iter() {
-        let bits = cone.grid.local_minima(merit, j, k, index);
-        if bits != 0 {
-            minima.push((j, k, index, bits));
-        }
-    }
+    cone.grid.minima(merit, sampled, minima);
     cone.pick_seeds(forward, chart, opts, &mut scratch, out);
     // Back to all infinite for the next search: cheaper than filling the grid anew.
     for &(_, _, index) in &scratch.sampled {
@@ -1090,6 +1084,97 @@ impl Grid<'_> {
         self.rows[j].offset + k
     }
 
+    /// Stage 4: the `sampled` cells that are a local minimum of some type ([`Grid::local_minima`]),
+    /// into `minima`, in the order sampled.
+    ///
+    /// Where the processor has AVX2 (checked at run time), two neighbouring cells of a row away
+    /// from its ends and from the first and last rows are compared with their neighbours at once
+    /// ([`Grid::pair_minima_avx2`]): their merits and each neighbour's are eight consecutive
+    /// values of the grid. The comparisons are the same, so are the minima.
+    fn minima(
+        &self,
+        merit: &[[f32; 4]],
+        sampled: &[(usize, usize, usize)],
+        minima: &mut Vec<(usize, usize, usize, u8)>,
+    ) {
+        minima.clear();
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { self.minima_avx2(merit, sampled, minima) };
+            return;
+        }
+        for &(j, k, index) in sampled {
+            let bits = self.local_minima(merit, j, k, index);
+            if bits != 0 {
+                minima.push((j, k, index, bits));
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn minima_avx2(
+        &self,
+        merit: &[[f32; 4]],
+        sampled: &[(usize, usize, usize)],
+        minima: &mut Vec<(usize, usize, usize, u8)>,
+    ) {
+        let hi = self.rows.len() - 1;
+        let mut i = 0;
+        while i < sampled.len() {
+            let (j, k, index) = sampled[i];
+            let cols = self.rows[j].width;
+            // Both cells and all their neighbours in the rows' interiors: no wrapping, no pole.
+            let pair = sampled.get(i + 1) == Some(&(j, k + 1, index + 1))
+                && j >= 2
+                && j < hi
+                && k >= 1
+                && k + 2 < cols;
+            if pair {
+                let bits = self.pair_minima_avx2(merit, index, cols);
+                for (cell, bits) in [(0, bits & 0b1111), (1, bits >> 4)] {
+                    if bits != 0 {
+                        minima.push((j, k + cell, index + cell, bits));
+                    }
+                }
+                i += 2;
+            } else {
+                let bits = self.local_minima(merit, j, k, index);
+                if bits != 0 {
+                    minima.push((j, k, index, bits));
+                }
+                i += 1;
+            }
+        }
+    }
+
+    /// [`Grid::local_minima`] of the cells at `index` and `index + 1`, neighbours in a row of
+    /// `cols` columns, neither at its ends nor in the first, second or last row: bits 0-3 for the
+    /// first cell, 4-7 for the second.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn pair_minima_avx2(&self, merit: &[[f32; 4]], index: usize, cols: usize) -> u8 {
+        use std::arch::x86_64::*;
+        assert!(
+            index > cols && index + cols + 2 < merit.len(),
+            "cell {index} of {} in rows of {cols}",
+            merit.len()
+        );
+        let base = merit.as_ptr().cast::<f32>();
+        // SAFETY: every cell read, index - cols - 1 to index + cols + 2, is in the grid (checked
+        // above), and a cell is four f32 followed by the next cell's.
+        let pair = |cell: usize| unsafe { _mm256_loadu_ps(base.add(4 * cell)) };
+        let m = pair(index);
+        let (up, down) = (index - cols, index + cols);
+        // Earlier cells (left, and the row above) must be larger, later ones no smaller.
+        let earlier = [index - 1, up - 1, up, up + 1].map(|i| _mm256_cmp_ps::<_CMP_GT_OQ>(pair(i), m));
+        let later = [index + 1, down - 1, down, down + 1].map(|i| _mm256_cmp_ps::<_CMP_GE_OQ>(pair(i), m));
+        let all =
+            earlier.into_iter().chain(later).reduce(|a, b| _mm256_and_ps(a, b)).expect("eight neighbours");
+        _mm256_movemask_ps(all) as u8
+    }
+
     /// For each of the four types, whether cell `(j, k)` (at `index`) is no worse than every
     /// sampled neighbour (the azimuth wraps around; the pole is adjacent to every cell of row 1):
     /// bit `t` is set where it is a minimum of type `t`. Ties go to the earlier cell, so a flat
@@ -1286,7 +1371,8 @@ mod tests {
     }
 
     /// The AVX2 pass samples the cells the portable bounds do, in the same order, with the same
-    /// merits, on random configurations and in every chart.
+    /// merits, and the paired local-minimum test finds the minima of the one-by-one test, on
+    /// random configurations and in every chart.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_cell_bounds_sample_the_cells_of_the_portable_ones() {
@@ -1296,7 +1382,7 @@ mod tests {
         }
         let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
         let tables = Tables::new(&SeedOptions::default());
-        let (mut sampled, mut searches) = (0, 0);
+        let (mut sampled, mut searches, mut minima) = (0, 0, 0);
         for case in 0..300 {
             let mut unit = || Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
             let (d, v1, v2) = (unit(), unit(), unit());
@@ -1316,6 +1402,17 @@ mod tests {
                 // SAFETY: the processor has AVX2, checked above.
                 unsafe { cone.sample_cells_avx2(&mut avx2) };
                 assert_eq!(portable.sampled, avx2.sampled, "case {case}, {chart:?}: portable, then AVX2");
+                let (mut scalar, mut paired) = (Vec::new(), Vec::new());
+                for &(j, k, index) in &portable.sampled {
+                    let bits = cone.grid.local_minima(&portable.merit, j, k, index);
+                    if bits != 0 {
+                        scalar.push((j, k, index, bits));
+                    }
+                }
+                // SAFETY: the processor has AVX2, checked above.
+                unsafe { cone.grid.minima_avx2(&avx2.merit, &avx2.sampled, &mut paired) };
+                assert_eq!(scalar, paired, "case {case}, {chart:?}: local minima one by one, then in pairs");
+                minima += scalar.len();
                 for &(j, k, index) in &portable.sampled {
                     let (a, b) = (portable.merit[index], avx2.merit[index]);
                     assert!(
@@ -1327,7 +1424,10 @@ mod tests {
                 searches += 1;
             }
         }
-        assert!(sampled > 30_000 && searches > 400, "only {sampled} cells in {searches} searches");
+        assert!(
+            sampled > 30_000 && searches > 400 && minima > 1_000,
+            "only {sampled} cells and {minima} minima in {searches} searches"
+        );
     }
 
     #[test]
