@@ -19,6 +19,11 @@
 //! The arc geometry that seeding and polishing share (the scaled [`geometry::Frame`], the bases of
 //! plane angles) is in [`geometry`].
 //!
+//! Where the processor has AVX2 (checked at run time), the seeding's bounds, merits and
+//! local-minimum tests run in explicit vector instructions and the iteration in a build compiled
+//! for AVX2; elsewhere the same code runs in portable form. Both do the same IEEE operations in
+//! the same order (no fused multiply-add), so both give the same plan, bit for bit.
+//!
 //! All of it happens in the problem's start-relative frame ([`Problem::relative_to_start`]): the
 //! answer cannot depend on where the problem sits, and the geometry is as exact far from the
 //! origin as at it. Only the verified paths are moved back into the caller's frame.
