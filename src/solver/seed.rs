@@ -146,11 +146,12 @@ pub(crate) struct Tables {
     cap_start: usize,
     /// Index of the last row of the reversed problem's cap around its pole.
     loop_cap_end: usize,
-    /// `(b, sin b, cos b)` of the azimuth columns, shared by every row (the pole uses column 0).
-    cols: Vec<(f64, f64, f64)>,
-    /// `sin b` and `cos b` of the columns twice over, and a few more, as [`Columns`].
-    wrapped_sin: Vec<f64>,
-    wrapped_cos: Vec<f64>,
+    /// The azimuth `b` of each column, shared by every row (the pole uses column 0).
+    azimuths: Vec<f64>,
+    /// `sin b` and `cos b` of the columns, twice over and a few more ([`wrap`]), so that the AVX2
+    /// pass reads a row's wrapped range of columns in order.
+    sin_b: Vec<f64>,
+    cos_b: Vec<f64>,
     /// Half a grid diagonal (radians): how far a root can be from its nearest sample.
     margin: f64,
     cos_margin: f64,
@@ -183,25 +184,16 @@ impl Tables {
             let offset = rows.last().map_or(0, |r| r.offset + r.width);
             rows.push(Row { theta, st, ct, half_sin: (0.5 * theta).sin(), width, offset });
         }
-        let cols: Vec<(f64, f64, f64)> = (0..full)
-            .map(|k| {
-                let b = TAU * k as f64 / full as f64;
-                let (sb, cb) = b.sin_cos();
-                (b, sb, cb)
-            })
-            .collect();
-        let wrapped = |f: fn(&(f64, f64, f64)) -> f64| {
-            let mut table: Vec<f64> = cols.iter().map(f).collect();
-            wrap(&mut table);
-            table
-        };
-        let (wrapped_sin, wrapped_cos) = (wrapped(|c| c.1), wrapped(|c| c.2));
+        let azimuths: Vec<f64> = (0..full).map(|k| TAU * k as f64 / full as f64).collect();
+        let (mut sin_b, mut cos_b): (Vec<f64>, Vec<f64>) = azimuths.iter().map(|b| b.sin_cos()).unzip();
+        wrap(&mut sin_b);
+        wrap(&mut cos_b);
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
         let margin = 0.5 * h.hypot(TAU / full as f64);
         let (sin_margin, cos_margin) = margin.sin_cos();
-        Self { rows, cap_start, loop_cap_end, cols, wrapped_sin, wrapped_cos, margin, cos_margin, sin_margin }
+        Self { rows, cap_start, loop_cap_end, azimuths, sin_b, cos_b, margin, cos_margin, sin_margin }
     }
 
     /// The tables for `problem` with `opts`: for the default options, shared tables with the
@@ -559,15 +551,14 @@ impl<'a> Cone<'a> {
 
     /// The in-plane normal `n(b) = cos b e1 + sin b e2` of column `c`.
     fn normal(&self, c: usize) -> Vector3<f64> {
-        let (_, sb, cb) = self.tables.cols[c];
+        let (sb, cb) = (self.tables.sin_b[c], self.tables.cos_b[c]);
         self.frame.b1.e1 * cb + self.frame.b1.e2 * sb
     }
 
     /// The initial arc's radius (units of `r_v`) in column `c`: the radius law of the plane with
     /// normal `u(b) = v x n(b) = cos b e2 - sin b e1`.
     fn radius(&self, c: usize) -> f64 {
-        let (_, sb, cb) = self.tables.cols[c];
-        self.radius_at(sb, cb)
+        self.radius_at(self.tables.sin_b[c], self.tables.cos_b[c])
     }
 
     /// [`Cone::radius`] of the column with `sin b = sb` and `cos b = cb`.
@@ -650,9 +641,9 @@ impl<'a> Cone<'a> {
         // the per-column parts are tabulated once, so a cell is tested without building x.
         let (v1_d, v1_v2) = (v1.dot(&dhat), v1.dot(&v2));
         let (e1_v2, e2_v2) = (e1.dot(&v2), e2.dot(&v2));
-        let half_column = PI / tables.cols.len() as f64;
-        let cols = tables.cols.len();
-        columns.fill(&tables.wrapped_sin[..cols], &tables.wrapped_cos[..cols], |sb, cb| {
+        let cols = tables.azimuths.len();
+        let half_column = PI / cols as f64;
+        columns.fill(&tables.sin_b[..cols], &tables.cos_b[..cols], |sb, cb| {
             let radius = self.radius_at(sb, cb);
             // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
             // cell the plane angle moves by at most half a column, and the radius (in units of
@@ -660,8 +651,8 @@ impl<'a> Cone<'a> {
             [cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius]
         });
         let bound = CellBound {
-            sb: &tables.wrapped_sin,
-            cb: &tables.wrapped_cos,
+            sb: &tables.sin_b,
+            cb: &tables.cos_b,
             cos_limit,
             inv_dist: 1.0 / dist,
             margin,
@@ -723,9 +714,8 @@ impl<'a> Cone<'a> {
                 let row = &self.tables.rows[j];
                 cells.st[l] = row.st;
                 cells.ct[l] = row.ct;
-                let (_, sb, cb) = self.tables.cols[k];
-                cells.sb[l] = sb;
-                cells.cb[l] = cb;
+                cells.sb[l] = self.tables.sin_b[k];
+                cells.cb[l] = self.tables.cos_b[k];
                 cells.r1[l] = columns.radius[k];
             }
             let merits = merits_of(&constants, &cells);
@@ -780,7 +770,7 @@ impl<'a> Cone<'a> {
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
             for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
                 let row = rows[j];
-                let beta = tables.cols[k].0;
+                let beta = tables.azimuths[k];
                 let (n1, r1) = (self.normal(k), self.radius(k));
                 let x = v1 * row.ct + n1 * row.st;
                 let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
