@@ -101,6 +101,18 @@ impl Evaluation {
         Self { s1, s2, x1, chord1, x2, chord2, l, residual }
     }
 
+    /// [`Evaluation::jacobian`] with the columns of the unknowns that are not `free` zeroed.
+    #[inline(always)]
+    fn jacobian_of(&self, frame: &Frame, free: [bool; 5]) -> [(Vector3<f64>, Vector3<f64>); 5] {
+        let mut jac = self.jacobian(frame);
+        for (column, keep) in jac.iter_mut().zip(free) {
+            if !keep {
+                *column = (Vector3::zeros(), Vector3::zeros());
+            }
+        }
+        jac
+    }
+
     /// The Jacobian's columns `(position rows, tangent rows)`, one per unknown.
     #[inline(always)]
     fn jacobian(&self, frame: &Frame) -> [(Vector3<f64>, Vector3<f64>); 5] {
@@ -271,11 +283,22 @@ pub(crate) fn polish_unless(
     abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
+    let root = if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { polish_avx2(frame, p, free, accelerate, abandon) };
-    }
-    polish(frame, p, free, accelerate, abandon)
+        unsafe { polish_avx2(frame, p, free, accelerate, abandon) }
+    } else {
+        polish(frame, p, free, accelerate, abandon)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let root = polish(frame, p, free, accelerate, abandon);
+    // Near-collinear problems are the ones that use the acceleration.
+    root.map(|root| {
+        if accelerate || near_loop(root.p[0]) || near_loop(root.p[2]) {
+            pinned(frame, root, free)
+        } else {
+            root
+        }
+    })
 }
 
 /// [`polish`] compiled for AVX2.
@@ -300,15 +323,7 @@ fn polish(
     accelerate: bool,
     mut abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
-    let jacobian = |e: &Evaluation| {
-        let mut jac = e.jacobian(frame);
-        for (column, keep) in jac.iter_mut().zip(free) {
-            if !keep {
-                *column = (Vector3::zeros(), Vector3::zeros());
-            }
-        }
-        jac
-    };
+    let jacobian = |e: &Evaluation| e.jacobian_of(frame, free);
     let root = |p: Params, res: &Vector6<f64>, iterations: usize| Root {
         p,
         residual: res.fixed_rows::<3>(0).amax(),
@@ -360,7 +375,7 @@ fn polish(
                 }
                 jac = jacobian(&evaluation);
                 cost = trial_cost;
-                lambda = (lambda * 0.2).max(1e-12);
+                lambda = (lambda * 0.2).max(MIN_DAMPING);
                 improved = true;
                 break;
             }
@@ -372,6 +387,59 @@ fn polish(
     }
     frame.converged(&res).then(|| root(p, &res, MAX_ITERATIONS))
 }
+
+/// How close (radians) to a full turn an arc's turn must be for a converged root to be
+/// [`pinned`]. (A vanishing arc's plane is as free, but its length, its radius times its turn,
+/// hardly depends on it.)
+const NEAR_LOOP: f64 = 1e-3;
+
+/// Whether an arc of turn `a` is within [`NEAR_LOOP`] of a full loop (the turn modulo `2 pi`
+/// just under `2 pi`), without `rem_euclid`, whose `fmod` costs more than the rest of the test.
+#[inline(always)]
+fn near_loop(a: f64) -> bool {
+    let turns = a * (1.0 / std::f64::consts::TAU);
+    turns - turns.floor() > 1.0 - NEAR_LOOP / std::f64::consts::TAU
+}
+
+/// `root` after one more Gauss-Newton step, if that step lowers the residual (the unknowns that
+/// are not `free` held). [`polish_unless`] takes it where an arc is a near-full loop
+/// ([`near_loop`]) or the problem is near-collinear.
+///
+/// There the closure residual hardly constrains a plane angle, and the tolerance alone leaves the
+/// length free within about 1e-6 m (to 1e-5 m near-collinear). Turning a near-full loop's plane
+/// moves its end only by the gap left in the loop: where a loop lacks `3e-7` radians of a full
+/// turn, a residual within the tolerance leaves the plane free within about `1e-6` radians, and
+/// the loop's length, through the radius of its plane, within about `1e-6` m. Two searches then
+/// converged to the same root with lengths `1.3e-6` m apart (`seeding_stress straight`, case
+/// 109). Near-collinear problems have a plane through the line that is nearly free the same way
+/// (`seeding_stress nearcoll` case 1075 against the search at twice the dense density: `1.1e-5` m).
+/// A step more from a converged root takes the residual to rounding level and pins those angles:
+/// over 3 000 cases of each near-collinear family against that search, and 500 of every family
+/// against the usual one, no root is longer any more. Elsewhere the root is well conditioned and
+/// the step is not taken: it would cost an iteration more for every root. The step counts among
+/// the root's iterations.
+///
+/// It is taken after either build of the iteration, in portable code, so it gives the same bits
+/// on every processor.
+fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
+    let e = Evaluation::new(frame, &root.p);
+    let (normal, gradient) = normal_equations(&e.jacobian_of(frame, free), &e.residual);
+    let mut damped = normal;
+    for i in 0..5 {
+        damped[(i, i)] += MIN_DAMPING * (normal[(i, i)] + 1e-9);
+    }
+    let Some(factors) = Ldl::new(&damped) else { return root };
+    let p = root.p + factors.solve(&(-gradient));
+    let res = Evaluation::new(frame, &p).residual;
+    if res.norm_squared() < e.residual.norm_squared() {
+        Root { p, residual: res.fixed_rows::<3>(0).amax(), iterations: root.iterations + 1 }
+    } else {
+        root
+    }
+}
+
+/// The least damping of the iteration (the factor of the normal matrix's diagonal).
+const MIN_DAMPING: f64 = 1e-12;
 
 /// Fraction of a step at which [`accelerated`] measures the residual's second derivative along
 /// it.

@@ -307,6 +307,54 @@ fn near_full_loop_final_arc_is_found() {
     assert_agrees_with_dense_search(&p, &plan, "near full loop");
 }
 
+/// Where an arc is a near-full loop, or the directions are near-collinear, the closure residual
+/// hardly constrains some plane angle, and the tolerance alone left the length free within
+/// 1e-6 to 1e-5 m: the default and the dense searches converged to the same root with lengths
+/// that far apart. Converged roots there are pinned with a Gauss-Newton step more, and the two
+/// searches now agree to 1e-7 m. (Cases 109 of `seeding_stress straight` and 1075 of
+/// `seeding_stress nearcoll`, whose dense search was at twice the usual density.)
+#[test]
+fn ill_conditioned_roots_have_the_same_length_from_any_search() {
+    let cases = [
+        (
+            "near-full final loop",
+            (13.637995629158556, 2.4841824980215663),
+            [-892.81615057297, 285.8762500723892, 224.82309307187734],
+            [0.7585450488043384, -0.6452537275409582, -0.09086823443273608],
+            [-790.5870316713558, 198.9355775086243, 212.5104136491297],
+            [0.7585843464254315, -0.6451373356586642, -0.09136524228359968],
+            1,
+        ),
+        (
+            "near-collinear",
+            (35.1588632925383, 1.2310093540112044),
+            [-942.2158450430818, 777.3352258332193, -118.28560480652288],
+            [-0.45069048123593425, -0.7703954161945246, -0.45096451393628234],
+            [-2048.0284672777357, -1054.3564873858058, -1212.9885484121392],
+            [0.45977652789811213, 0.7624332783907738, 0.4553032400458547],
+            2,
+        ),
+    ];
+    for (label, (airspeed, load_factor), x0, v1, xf, v2, scale) in cases {
+        let vehicle =
+            Vehicle::from_performance(airspeed, load_factor, csc3d::model::STANDARD_GRAVITY).unwrap();
+        let p = problem(x0.into(), v1.into(), xf.into(), v2.into(), vehicle);
+        let ours = plan(&p);
+        assert_sane(&p, &ours, label);
+        let d = dense();
+        let options = SeedOptions {
+            polar_rows: d.polar_rows * scale,
+            azimuth_columns: d.azimuth_columns * scale,
+            cap_rows: d.cap_rows * scale,
+            ..d
+        };
+        let reference = plan_with(&p, &options);
+        let csc4 = |plan: &Plan| plan.candidates[3].path().map(|path| path.length);
+        let (a, b) = (csc4(&ours).expect("CSC4 by default"), csc4(&reference).expect("CSC4 densely"));
+        assert!((a - b).abs() < 1e-7, "{label} CSC4: default {a}, dense {b} ({:.3e} m apart)", a - b);
+    }
+}
+
 #[test]
 fn far_goals_find_every_type_up_to_the_distance_limit() {
     // Up to MAX_DISTANCE_RATIO r_v, where the cone that can hold a root is far narrower than a
