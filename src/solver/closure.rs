@@ -413,9 +413,11 @@ fn near_loop(a: f64) -> bool {
 /// converged to the same root with lengths `1.3e-6` m apart (`seeding_stress straight`, case
 /// 109). Near-collinear problems have a plane through the line that is nearly free the same way
 /// (`seeding_stress nearcoll` case 1075 against the search at twice the dense density: `1.1e-5` m).
-/// A step more from a converged root takes the residual to rounding level and pins those angles:
-/// over 3 000 cases of each near-collinear family against that search, and 500 of every family
-/// against the usual one, no root is longer any more. Elsewhere the root is well conditioned and
+/// A step more from a converged root takes the residual to rounding level and pins those angles.
+/// Over 3 000 cases of every family it removes 48 of the 61 roots that were longer than the
+/// dense search's (1.0e-6 to 3.4e-4 m, `straight` and `nearcoll`); the other 13 are roots the
+/// default search misses. Over 500 cases of every family, at the dense density and at twice it,
+/// no root is longer any more. Elsewhere the root is well conditioned and
 /// the step is not taken: it would cost an iteration more for every root. The step counts among
 /// the root's iterations.
 ///
