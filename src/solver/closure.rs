@@ -417,9 +417,8 @@ fn near_loop(a: f64) -> bool {
 /// Over 3 000 cases of every family it removes 48 of the 61 roots that were longer than the
 /// dense search's (1.0e-6 to 3.4e-4 m, `straight` and `nearcoll`); the other 13 are roots the
 /// default search misses. Over 500 cases of every family, at the dense density and at twice it,
-/// no root is longer any more. Elsewhere the root is well conditioned and
-/// the step is not taken: it would cost an iteration more for every root. The step counts among
-/// the root's iterations.
+/// no root is longer any more. Elsewhere the root is well conditioned and the step is not taken:
+/// it would cost an iteration more for every root. The step counts among the root's iterations.
 ///
 /// It is taken after either build of the iteration, in portable code, so it gives the same bits
 /// on every processor.
