@@ -43,8 +43,9 @@ FIGURE4 = {
 # Near-collinear with opposite headings (the start heads away from the goal, which heads back):
 # nearcoll case 480 of `seeding_stress` (seed 42), the slowest plan of its 500-case runs and
 # within a tenth of the slowest of the 5 000 configurations it draws from its costliest families
-# (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each: nearcoll case 565). About 0.6 ms of
-# CPU per request, 40x the paper's example in the solver's instructions.
+# (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each: nearcoll case 565). About 0.3-0.4 ms
+# of CPU per request (0.6 ms before session 8), 40x the paper's example in the solver's
+# instructions.
 NEAR_COLLINEAR = {
     "start": {"position": [0, 0, 0], "direction": [-0.8114296956672175, 0.58168578844542, -0.05677580919755219]},
     "goal": {
@@ -54,8 +55,13 @@ NEAR_COLLINEAR = {
     "vehicle": {"horizontal_turn_radius": 38.55727965852146, "vertical_turn_radius": 60.51589210102087},
 }
 # A request timeout well below that plan's solver time: the solver looks at the deadline between
-# the seeding's charts and before each seed, so some of the plan runs past any timeout.
+# the seeding's charts and every few seeds, so some of the plan runs past any timeout.
 SHORT_TIMEOUT = "0.0001"
+# Requests per batch of a CPU measurement, and batches: the kernel counts a process's CPU time in
+# 10 ms ticks, so 200 requests of 0.3 ms read in steps of 0.05 ms, a sixth of the plan; 400 in
+# steps of 0.025 ms. A single batch also varied by half with the machine's load.
+CPU_REQUESTS = 400
+CPU_BATCHES = 5
 
 # The costliest request the default limits allow: 100 waypoints, every direction free.
 EXPENSIVE_ROUTE = {
@@ -405,36 +411,48 @@ def flood(binary: str) -> None:
         server.stop()
     # A 0.1 ms timeout: the expensive plan is a 503 and its work stops. CPU time per request, less
     # that of a request refused before any solving (the HTTP and validation overhead), with the
-    # timeout against without.
+    # timeout against without. The two servers run side by side and are measured in alternating
+    # batches, and each figure is the median of its batches, so that a slow spell of the machine
+    # weighs on both alike.
     too_close = dict(NEAR_COLLINEAR, goal={"position": [100, 0, 0], "direction": [1, 0, 0]})
-    cpu = {}
-    for timeout in ["10", SHORT_TIMEOUT]:
-        server = Server(binary, "--request-timeout", timeout)
-        try:
+    servers = {timeout: Server(binary, "--request-timeout", timeout) for timeout in ["10", SHORT_TIMEOUT]}
+    try:
 
-            def cpu_ms(body: Any) -> tuple[list[int], float]:
-                before = server.cpu_seconds()
-                statuses = [timed(server, body)[0] for _ in range(200)]
-                return statuses, (server.cpu_seconds() - before) / len(statuses) * 1000
+        def cpu_ms(server: Server, body: Any) -> tuple[list[int], float]:
+            before = server.cpu_seconds()
+            statuses = [timed(server, body)[0] for _ in range(CPU_REQUESTS)]
+            return statuses, (server.cpu_seconds() - before) / len(statuses) * 1000
 
-            _, overhead = cpu_ms(too_close)
-            statuses, total = cpu_ms(NEAR_COLLINEAR)
-            cpu[timeout] = total - overhead
-            if timeout == SHORT_TIMEOUT:
-                status, body = server.request("POST", "/v1/plan", NEAR_COLLINEAR)
-                problem = json.loads(body)
-                check(
-                    statuses.count(503) >= 190 and problem.get("type") == "/problems/timeout",
-                    f"with --request-timeout {SHORT_TIMEOUT}: {statuses.count(503)}/200 near-collinear plans are a 503 {problem.get('type')}",
-                )
-            else:
-                check(statuses.count(200) == 200, "with the default timeout all 200 near-collinear plans succeed")
-        finally:
+        batches: dict[str, list[float]] = {timeout: [] for timeout in servers}
+        statuses: dict[str, list[int]] = {timeout: [] for timeout in servers}
+        for _ in range(CPU_BATCHES):
+            for timeout, server in servers.items():
+                _, overhead = cpu_ms(server, too_close)
+                answered, total = cpu_ms(server, NEAR_COLLINEAR)
+                batches[timeout].append(total - overhead)
+                statuses[timeout] += answered
+        everything = CPU_BATCHES * CPU_REQUESTS
+        check(
+            statuses["10"].count(200) == everything,
+            f"with the default timeout all {everything} near-collinear plans succeed",
+        )
+        _, body = servers[SHORT_TIMEOUT].request("POST", "/v1/plan", NEAR_COLLINEAR)
+        problem = json.loads(body)
+        check(
+            statuses[SHORT_TIMEOUT].count(503) >= 0.95 * everything and problem.get("type") == "/problems/timeout",
+            f"with --request-timeout {SHORT_TIMEOUT}: {statuses[SHORT_TIMEOUT].count(503)}/{everything} "
+            f"near-collinear plans are a 503 {problem.get('type')}",
+        )
+    finally:
+        for server in servers.values():
             server.stop()
+    full, short = statistics.median(batches["10"]), statistics.median(batches[SHORT_TIMEOUT])
     check(
-        cpu[SHORT_TIMEOUT] < 0.6 * cpu["10"],
-        f"solver CPU per near-collinear request (less the overhead of a refused one): {cpu['10']:.2f} ms to "
-        f"completion, {cpu[SHORT_TIMEOUT]:.2f} ms with the {float(SHORT_TIMEOUT) * 1000:g} ms timeout (the solve stops at its deadline)",
+        short < 0.6 * full,
+        f"solver CPU per near-collinear request (less the overhead of a refused one; median of {CPU_BATCHES} "
+        f"batches of {CPU_REQUESTS}): {full:.2f} ms to completion, {short:.2f} ms with the "
+        f"{float(SHORT_TIMEOUT) * 1000:g} ms timeout (the solve stops at its deadline); batches "
+        f"{', '.join(f'{x:.2f}' for x in batches['10'])} and {', '.join(f'{x:.2f}' for x in batches[SHORT_TIMEOUT])}",
     )
 
 

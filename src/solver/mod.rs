@@ -381,9 +381,12 @@ fn plan_checked(
 
 /// Seeds polished between two looks at the deadline's clock; the cancellation flag is looked at
 /// before every seed. Measured (callgrind, `request_profile solve` against `solve_deadline`, the
-/// paper's example): the deadline costs 96 instructions of a plan's 91 K (0.1 %); reading the
-/// clock before every seed would cost 342.
-pub const SEEDS_PER_CLOCK_CHECK: usize = 16;
+/// paper's example): the deadline costs 171 instructions of a plan's 57 K (0.3 %); at 16 seeds
+/// it cost 95. At 16 seeds a near-collinear plan of 0.3 ms ran up to half its work past a
+/// 0.1 ms deadline (of its 34 seeds, the clock was looked at after the 16th): `scripts/hostile.py`
+/// (`flood`, medians of 5 batches) measured 0.18-0.25 ms of CPU per request with that timeout
+/// against 0.35-0.38 ms without, in three runs; at 4 seeds, 0.07-0.12 ms against 0.35-0.40 ms.
+pub const SEEDS_PER_CLOCK_CHECK: usize = 4;
 
 /// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
 /// backwards, make a configuration near-collinear.
