@@ -242,6 +242,17 @@ impl Ldl {
     }
 }
 
+/// The normal matrix `normal` damped by `lambda` (Levenberg-Marquardt's scaling by its own
+/// diagonal, plus a floor for the unknowns with a zero column).
+#[inline(always)]
+fn damped(normal: &Matrix5<f64>, lambda: f64) -> Matrix5<f64> {
+    let mut damped = *normal;
+    for i in 0..5 {
+        damped[(i, i)] += lambda * (normal[(i, i)] + 1e-9);
+    }
+    damped
+}
+
 /// Solves `a x = b` for a symmetric positive definite 5x5 `a` ([`Ldl`]), or `None` if `a` is not
 /// positive definite to working precision.
 #[cfg(test)]
@@ -256,6 +267,14 @@ pub(crate) struct Root {
     /// Largest residual component at `p` (units of `r_v`).
     pub residual: f64,
     pub iterations: usize,
+}
+
+impl Root {
+    /// The root at `p` with residual `res`, reached in `iterations`.
+    #[inline(always)]
+    fn at(p: Params, res: &Vector6<f64>, iterations: usize) -> Self {
+        Self { p, residual: res.fixed_rows::<3>(0).amax(), iterations }
+    }
 }
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
@@ -324,15 +343,10 @@ fn polish(
     mut abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     let jacobian = |e: &Evaluation| e.jacobian_of(frame, free);
-    let root = |p: Params, res: &Vector6<f64>, iterations: usize| Root {
-        p,
-        residual: res.fixed_rows::<3>(0).amax(),
-        iterations,
-    };
     let first = Evaluation::new(frame, &p);
     let mut res = first.residual;
     if frame.converged(&res) {
-        return Some(root(p, &res, 0));
+        return Some(Root::at(p, &res, 0));
     }
     let mut jac = jacobian(&first);
     let mut cost = res.norm_squared();
@@ -348,11 +362,7 @@ fn polish(
         let (normal, gradient) = normal_equations(&jac, &res);
         let mut improved = false;
         for _ in 0..12 {
-            let mut damped = normal;
-            for i in 0..5 {
-                damped[(i, i)] += lambda * (normal[(i, i)] + 1e-9);
-            }
-            let Some(factors) = Ldl::new(&damped) else {
+            let Some(factors) = Ldl::new(&damped(&normal, lambda)) else {
                 lambda *= 10.0;
                 continue;
             };
@@ -368,7 +378,7 @@ fn polish(
                 p = trial;
                 res = evaluation.residual;
                 if frame.converged(&res) {
-                    return Some(root(p, &res, iteration + 1));
+                    return Some(Root::at(p, &res, iteration + 1));
                 }
                 if abandon(&p) {
                     return None;
@@ -385,7 +395,7 @@ fn polish(
             break;
         }
     }
-    frame.converged(&res).then(|| root(p, &res, MAX_ITERATIONS))
+    frame.converged(&res).then(|| Root::at(p, &res, MAX_ITERATIONS))
 }
 
 /// How close (radians) to a full turn an arc's turn must be for a converged root to be
@@ -425,18 +435,10 @@ fn near_loop(a: f64) -> bool {
 fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
     let e = Evaluation::new(frame, &root.p);
     let (normal, gradient) = normal_equations(&e.jacobian_of(frame, free), &e.residual);
-    let mut damped = normal;
-    for i in 0..5 {
-        damped[(i, i)] += MIN_DAMPING * (normal[(i, i)] + 1e-9);
-    }
-    let Some(factors) = Ldl::new(&damped) else { return root };
+    let Some(factors) = Ldl::new(&damped(&normal, MIN_DAMPING)) else { return root };
     let p = root.p + factors.solve(&(-gradient));
     let res = Evaluation::new(frame, &p).residual;
-    if res.norm_squared() < e.residual.norm_squared() {
-        Root { p, residual: res.fixed_rows::<3>(0).amax(), iterations: root.iterations + 1 }
-    } else {
-        root
-    }
+    if res.norm_squared() < e.residual.norm_squared() { Root::at(p, &res, root.iterations + 1) } else { root }
 }
 
 /// The least damping of the iteration (the factor of the normal matrix's diagonal).

@@ -555,13 +555,8 @@ impl<'a> Cone<'a> {
         self.frame.b1.e1 * cb + self.frame.b1.e2 * sb
     }
 
-    /// The initial arc's radius (units of `r_v`) in column `c`: the radius law of the plane with
-    /// normal `u(b) = v x n(b) = cos b e2 - sin b e1`.
-    fn radius(&self, c: usize) -> f64 {
-        self.radius_at(self.tables.sin_b[c], self.tables.cos_b[c])
-    }
-
-    /// [`Cone::radius`] of the column with `sin b = sb` and `cos b = cb`.
+    /// The initial arc's radius (units of `r_v`) in the column with `sin b = sb` and `cos b = cb`:
+    /// the radius law of the plane with normal `u(b) = v x n(b) = cos b e2 - sin b e1`.
     #[inline(always)]
     fn radius_at(&self, sb: f64, cb: f64) -> f64 {
         let b1 = &self.frame.b1;
@@ -739,7 +734,7 @@ impl<'a> Cone<'a> {
         let Self { frame, tables, grid, .. } = self;
         let rows = &tables.rows;
         let v1 = frame.b1.v;
-        let Scratch { merit, minima, found, .. } = scratch;
+        let Scratch { merit, minima, found, columns, .. } = scratch;
         for (t, (short1, short2)) in TYPE_SIGNS.iter().enumerate() {
             // Near x = v2 a short final arc is a vanishing arc whose plane does not matter; the
             // forward chart seeds it. Only near-full loops (long, here the reversed initial arc)
@@ -771,7 +766,7 @@ impl<'a> Cone<'a> {
             for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
                 let row = rows[j];
                 let beta = tables.azimuths[k];
-                let (n1, r1) = (self.normal(k), self.radius(k));
+                let (n1, r1) = (self.normal(k), columns.radius[k]);
                 let x = v1 * row.ct + n1 * row.st;
                 let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
                 let (s1, s2) = TYPE_SIGN_VALUES[t];
@@ -1280,7 +1275,8 @@ mod tests {
                 let row = &tables.rows[j];
                 let n1 = cone.normal(k);
                 let x = frame.b1.v * row.ct + n1 * row.st;
-                let (d1, d2) = chords(&frame, &x, row.st, row.ct, &n1, cone.radius(k));
+                let (d1, d2) =
+                    chords(&frame, &x, row.st, row.ct, &n1, cone.radius_at(tables.sin_b[k], tables.cos_b[k]));
                 for (t, (s1, s2)) in TYPE_SIGN_VALUES.iter().enumerate() {
                     let w = frame.d - d1 * *s1 - d2 * *s2;
                     let along = w.dot(&x);
