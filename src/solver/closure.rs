@@ -22,7 +22,9 @@ use nalgebra::SMatrix;
 use nalgebra::{Matrix5, Vector3, Vector5, Vector6};
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
-use super::trig::sincos4;
+#[cfg(target_arch = "x86_64")]
+use super::trig::Avx2;
+use super::trig::{Portable, Sincos4};
 use crate::model::RadiusLaw;
 
 /// Largest number of damped-Newton iterations spent on one seed.
@@ -80,11 +82,12 @@ struct Evaluation {
 
 // The evaluation and the steps built from it are inlined into both builds of [`polish_unless`].
 impl Evaluation {
+    /// Both arcs at `p`, with the sines and cosines of `trig`.
     #[inline(always)]
-    fn new(frame: &Frame, p: &Params) -> Self {
+    fn new(frame: &Frame, p: &Params, trig: impl Sincos4) -> Self {
         let v1 = frame.b1.v;
         let v2 = frame.b2.v;
-        let (sin, cos) = sincos4([p[0], p[1], p[2], p[3]]);
+        let (sin, cos) = trig.sincos4([p[0], p[1], p[2], p[3]]);
         let s1 = arc_state(&frame.b1, &frame.vehicle, (sin[0], cos[0]), (sin[1], cos[1]));
         let s2 = arc_state(&frame.b2, &frame.vehicle, (sin[2], cos[2]), (sin[3], cos[3]));
         let l = p[4];
@@ -136,14 +139,14 @@ impl Evaluation {
 /// Residual of the closure equations at `p`.
 #[cfg(test)]
 fn residual(frame: &Frame, p: &Params) -> Vector6<f64> {
-    Evaluation::new(frame, p).residual
+    Evaluation::new(frame, p, Portable).residual
 }
 
 /// The Jacobian at `p` as a matrix.
 #[cfg(test)]
 fn jacobian(frame: &Frame, p: &Params) -> SMatrix<f64, 6, 5> {
     let mut jac = SMatrix::<f64, 6, 5>::zeros();
-    for (j, (top, bottom)) in Evaluation::new(frame, p).jacobian(frame).iter().enumerate() {
+    for (j, (top, bottom)) in Evaluation::new(frame, p, Portable).jacobian(frame).iter().enumerate() {
         jac.fixed_view_mut::<3, 1>(0, j).copy_from(top);
         jac.fixed_view_mut::<3, 1>(3, j).copy_from(bottom);
     }
@@ -291,8 +294,9 @@ impl Root {
 /// collinear configuration the roots lie in long, curved valleys where plain steps only creep.
 ///
 /// Where the processor has AVX2 (checked at run time) the iteration runs in a build of this code
-/// for it: the compiler vectorises the evaluations' sines and cosines and the small products four
-/// lanes wide instead of two. It does the same IEEE operations in the same order (no fused
+/// for it, where the compiler vectorises some of the small products four lanes wide instead of
+/// two, and the evaluations' four sines and cosines are one AVX2 pass
+/// ([`super::trig::sincos4_avx2`]). It does the same IEEE operations in the same order (no fused
 /// multiply-add), so the roots are the same bits either way; a test compares the two.
 pub(crate) fn polish_unless(
     frame: &Frame,
@@ -302,14 +306,13 @@ pub(crate) fn polish_unless(
     abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     #[cfg(target_arch = "x86_64")]
-    let root = if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2, checked just above.
-        unsafe { polish_avx2(frame, p, free, accelerate, abandon) }
-    } else {
-        polish(frame, p, free, accelerate, abandon)
+    let root = match Avx2::detect() {
+        // SAFETY: an `Avx2` exists only where the processor has AVX2.
+        Some(avx2) => unsafe { polish_avx2(avx2, frame, p, free, accelerate, abandon) },
+        None => polish(Portable, frame, p, free, accelerate, abandon),
     };
     #[cfg(not(target_arch = "x86_64"))]
-    let root = polish(frame, p, free, accelerate, abandon);
+    let root = polish(Portable, frame, p, free, accelerate, abandon);
     // Near-collinear problems are the ones that use the acceleration.
     root.map(|root| {
         if accelerate || near_loop(root.p[0]) || near_loop(root.p[2]) {
@@ -320,22 +323,25 @@ pub(crate) fn polish_unless(
     })
 }
 
-/// [`polish`] compiled for AVX2.
+/// [`polish`] compiled for AVX2, with the sines and cosines of [`super::trig::sincos4_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn polish_avx2(
+    avx2: Avx2,
     frame: &Frame,
     p: Params,
     free: [bool; 5],
     accelerate: bool,
     abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
-    polish(frame, p, free, accelerate, abandon)
+    polish(avx2, frame, p, free, accelerate, abandon)
 }
 
-/// The iteration of [`polish_unless`], inlined into each of its builds.
+/// The iteration of [`polish_unless`], inlined into each of its builds, with the sines and cosines
+/// of `trig`.
 #[inline(always)]
 fn polish(
+    trig: impl Sincos4,
     frame: &Frame,
     mut p: Params,
     free: [bool; 5],
@@ -343,7 +349,7 @@ fn polish(
     mut abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     let jacobian = |e: &Evaluation| e.jacobian_of(frame, free);
-    let first = Evaluation::new(frame, &p);
+    let first = Evaluation::new(frame, &p, trig);
     let mut res = first.residual;
     if frame.converged(&res) {
         return Some(Root::at(p, &res, 0));
@@ -368,11 +374,11 @@ fn polish(
             };
             let mut step = factors.solve(&(-gradient));
             if accelerate {
-                step = accelerated(frame, &p, &res, &jac, &factors, &step);
+                step = accelerated(trig, frame, &p, &res, &jac, &factors, &step);
             }
             let trial = p + step;
             // The Jacobian is only needed where a trial is accepted and has not converged.
-            let evaluation = Evaluation::new(frame, &trial);
+            let evaluation = Evaluation::new(frame, &trial, trig);
             let trial_cost = evaluation.residual.norm_squared();
             if trial_cost.is_finite() && trial_cost < cost {
                 p = trial;
@@ -433,11 +439,11 @@ fn near_loop(a: f64) -> bool {
 /// It is taken after either build of the iteration, in portable code, so it gives the same bits
 /// on every processor.
 fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
-    let e = Evaluation::new(frame, &root.p);
+    let e = Evaluation::new(frame, &root.p, Portable);
     let (normal, gradient) = normal_equations(&e.jacobian_of(frame, free), &e.residual);
     let Some(factors) = Ldl::new(&damped(&normal, MIN_DAMPING)) else { return root };
     let p = root.p + factors.solve(&(-gradient));
-    let res = Evaluation::new(frame, &p).residual;
+    let res = Evaluation::new(frame, &p, Portable).residual;
     if res.norm_squared() < e.residual.norm_squared() { Root::at(p, &res, root.iterations + 1) } else { root }
 }
 
@@ -462,6 +468,7 @@ const GEODESIC_PROBE: f64 = 0.1;
 /// per step for little gain, so only near-collinear problems use it.
 #[inline(always)]
 fn accelerated(
+    trig: impl Sincos4,
     frame: &Frame,
     p: &Params,
     res: &Vector6<f64>,
@@ -470,7 +477,7 @@ fn accelerated(
     step: &Vector5<f64>,
 ) -> Vector5<f64> {
     let h = GEODESIC_PROBE;
-    let probe = Evaluation::new(frame, &(p + step * h)).residual;
+    let probe = Evaluation::new(frame, &(p + step * h), trig).residual;
     let mut along = Vector6::zeros();
     for ((top, bottom), s) in jac.iter().zip(step.iter()) {
         along += Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z) * *s;
@@ -554,9 +561,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx2_iteration_is_the_portable_iteration() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            return;
-        }
+        let Some(avx2) = Avx2::detect() else { return };
         let mut next = crate::solver::uniform(0x853c_49e6_748f_ea9b);
         let (mut roots, mut failures) = (0, 0);
         for case in 0..400 {
@@ -569,15 +574,15 @@ mod tests {
             let seed = Params::new(6.0 * next(), 6.0 * next(), 6.0 * next(), 6.0 * next(), 10.0 * next());
             let free = if case % 5 == 4 { [true, false, true, false, true] } else { [true; 5] };
             let accelerate = case % 2 == 1;
-            let portable = polish(&f, seed, free, accelerate, |_| false);
-            // SAFETY: the processor has AVX2, checked above.
-            let avx2 = unsafe { polish_avx2(&f, seed, free, accelerate, |_| false) };
+            let portable = polish(Portable, &f, seed, free, accelerate, |_| false);
+            // SAFETY: an `Avx2` exists only where the processor has AVX2.
+            let vector = unsafe { polish_avx2(avx2, &f, seed, free, accelerate, |_| false) };
             let bits = |r: &Option<Root>| {
                 r.map(|r| {
                     (r.p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), r.residual.to_bits(), r.iterations)
                 })
             };
-            assert_eq!(bits(&portable), bits(&avx2), "case {case}, seed {seed:?}: portable, then AVX2");
+            assert_eq!(bits(&portable), bits(&vector), "case {case}, seed {seed:?}: portable, then AVX2");
             if portable.is_some() {
                 roots += 1;
             } else {

@@ -8,6 +8,11 @@
 //! kernels on `[-pi/4, pi/4]`. Within `LIMIT` the results are within a few units in the last place
 //! of the correctly rounded values (tested against libm); a lane beyond it, or not finite, falls
 //! back to libm.
+//!
+//! The compiler leaves that lane loop mostly scalar even in the iteration's AVX2 build, so where
+//! the processor has AVX2 the iteration calls [`sincos4_avx2`], the same operations written in
+//! AVX2 instructions, four lanes in one register. Which one an evaluation calls is chosen by a
+//! [`Sincos4`] value: [`Portable`], or an [`Avx2`], which only exists where the processor has it.
 
 // The constants are musl's, digit for digit as its sources print them (more digits than a double
 // holds; each rounds to the intended double).
@@ -70,6 +75,109 @@ pub(crate) fn sincos4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (sin, cos)
 }
 
+/// The build of [`sincos4`] an evaluation calls: [`Portable`] anywhere, [`Avx2`] where the
+/// processor has AVX2. Both give the same bits.
+pub(crate) trait Sincos4: Copy {
+    /// `(sin x[i], cos x[i])` for four angles, as [`sincos4`].
+    fn sincos4(self, x: [f64; 4]) -> ([f64; 4], [f64; 4]);
+}
+
+/// [`sincos4`] as written, for any processor.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Portable;
+
+impl Sincos4 for Portable {
+    #[inline(always)]
+    fn sincos4(self, x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+        sincos4(x)
+    }
+}
+
+/// [`sincos4_avx2`]; a value exists only where the processor has AVX2 ([`Avx2::detect`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Avx2(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2 {
+    /// `Some` where the processor has AVX2 (checked at run time).
+    #[inline]
+    pub(crate) fn detect() -> Option<Self> {
+        std::arch::is_x86_feature_detected!("avx2").then_some(Self(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Sincos4 for Avx2 {
+    #[inline(always)]
+    fn sincos4(self, x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+        // SAFETY: an `Avx2` is made only by `detect`, where the processor has AVX2.
+        unsafe { sincos4_avx2(x) }
+    }
+}
+
+/// [`sincos4`] in AVX2 instructions, the four lanes at once: the same IEEE operations in the same
+/// order (no fused multiply-add), so the same bits, and the same libm fallback for the lanes
+/// beyond `LIMIT` or not finite.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) fn sincos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+    use std::arch::x86_64::*;
+    let splat = |a: f64| _mm256_set1_pd(a);
+    let (mul, add, sub) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd);
+    // SAFETY: reads the four f64 of `x`.
+    let lanes = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+    let shifted = add(mul(lanes, splat(INV_PIO2)), splat(ROUNDER));
+    let quadrant = _mm256_and_si256(_mm256_castpd_si256(shifted), _mm256_set1_epi64x(3));
+    let n = sub(shifted, splat(ROUNDER));
+    let y = sub(sub(sub(lanes, mul(n, splat(PIO2_1))), mul(n, splat(PIO2_2))), mul(n, splat(PIO2_3)));
+    let z = mul(y, y);
+    let w = mul(z, z);
+    let r = add(
+        add(splat(S2), mul(z, add(splat(S3), mul(z, splat(S4))))),
+        mul(mul(z, w), add(splat(S5), mul(z, splat(S6)))),
+    );
+    let s = add(y, mul(mul(z, y), add(splat(S1), mul(z, r))));
+    let r = add(
+        mul(z, add(splat(C1), mul(z, add(splat(C2), mul(z, splat(C3)))))),
+        mul(mul(w, w), add(splat(C4), mul(z, add(splat(C5), mul(z, splat(C6)))))),
+    );
+    let hz = mul(splat(0.5), z);
+    let one_minus = sub(splat(1.0), hz);
+    let c = add(one_minus, add(sub(sub(splat(1.0), one_minus), hz), mul(z, r)));
+    // Quadrant q: sin x = (s, c, -s, -c)[q], cos x = (c, -s, -c, s)[q].
+    let bit = |q: __m256i, b: i64| {
+        _mm256_castsi256_pd(_mm256_cmpeq_epi64(
+            _mm256_and_si256(q, _mm256_set1_epi64x(b)),
+            _mm256_set1_epi64x(b),
+        ))
+    };
+    let odd = bit(quadrant, 1);
+    let (s, c) = (_mm256_blendv_pd(s, c, odd), _mm256_blendv_pd(c, s, odd));
+    let sign = splat(-0.0);
+    let negate_sin = _mm256_and_pd(bit(quadrant, 2), sign);
+    let negate_cos = _mm256_and_pd(bit(_mm256_add_epi64(quadrant, _mm256_set1_epi64x(1)), 2), sign);
+    let mut sin = [0.0; 4];
+    let mut cos = [0.0; 4];
+    // SAFETY: each store writes the four f64 of a `[f64; 4]`.
+    unsafe {
+        _mm256_storeu_pd(sin.as_mut_ptr(), _mm256_xor_pd(s, negate_sin));
+        _mm256_storeu_pd(cos.as_mut_ptr(), _mm256_xor_pd(c, negate_cos));
+    }
+    // `!(|x| <= LIMIT)`: beyond it, or NaN.
+    let abs = _mm256_andnot_pd(sign, lanes);
+    let far = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, splat(LIMIT)));
+    if far != 0 {
+        for i in 0..4 {
+            if far & (1 << i) != 0 {
+                (sin[i], cos[i]) = libm::sincos(x[i]);
+            }
+        }
+    }
+    (sin, cos)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,5 +214,33 @@ mod tests {
         check([LIMIT, -LIMIT, LIMIT.next_up(), 1e300]);
         check([f64::NAN, f64::INFINITY, 0.0, -0.0]);
         assert!(worst > 0.0, "no lane was compared");
+    }
+
+    /// The AVX2 build gives the portable one's bits, lane for lane, over the same arguments as
+    /// [`sincos4_agrees_with_libm`], the lanes that fall back to libm among them.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sincos4_avx2_is_sincos4_bit_for_bit() {
+        let Some(avx2) = Avx2::detect() else { return };
+        let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
+        let check = |x: [f64; 4]| {
+            let (portable, vector) = (sincos4(x), avx2.sincos4(x));
+            for i in 0..4 {
+                let bits = |(s, c): ([f64; 4], [f64; 4])| (s[i].to_bits(), c[i].to_bits());
+                assert_eq!(bits(portable), bits(vector), "x = {:e} in lane {i} of {x:?}", x[i]);
+            }
+        };
+        for _ in 0..200_000 {
+            let scale = [1.0, 10.0, 100.0, 1e5, 1e6][(next() * 5.0) as usize % 5];
+            check(std::array::from_fn(|_| (2.0 * next() - 1.0) * scale));
+        }
+        let quarter = std::f64::consts::FRAC_PI_2;
+        for k in -64..=64 {
+            let x = f64::from(k) * quarter;
+            check([x, x.next_up(), x.next_down(), -x]);
+        }
+        check([LIMIT, -LIMIT, LIMIT.next_up(), 1e300]);
+        check([f64::NAN, f64::INFINITY, 0.0, -0.0]);
+        check([f64::NEG_INFINITY, -f64::NAN, f64::MIN_POSITIVE, -1e-310]);
     }
 }
