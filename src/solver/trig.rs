@@ -201,11 +201,18 @@ mod tests {
                 }
             }
         };
+        arguments(&mut next, &[1.0, 10.0, 100.0, 1e5], &mut check);
+        assert!(worst > 0.0, "no lane was compared");
+    }
+
+    /// Calls `check` with 200 000 quadruples of uniform numbers from `next` times one of `scales`,
+    /// then with multiples of pi/2, where the reduction cancels, the edges of the fast range, and
+    /// NaN, infinity and signed zeros.
+    fn arguments(next: &mut impl FnMut() -> f64, scales: &[f64], check: &mut impl FnMut([f64; 4])) {
         for _ in 0..200_000 {
-            let scale = [1.0, 10.0, 100.0, 1e5][(next() * 4.0) as usize % 4];
+            let scale = scales[(next() * scales.len() as f64) as usize % scales.len()];
             check(std::array::from_fn(|_| (2.0 * next() - 1.0) * scale));
         }
-        // Multiples of pi/2, where the reduction cancels, and the edges of the fast range.
         let quarter = std::f64::consts::FRAC_PI_2;
         for k in -64..=64 {
             let x = f64::from(k) * quarter;
@@ -213,34 +220,23 @@ mod tests {
         }
         check([LIMIT, -LIMIT, LIMIT.next_up(), 1e300]);
         check([f64::NAN, f64::INFINITY, 0.0, -0.0]);
-        assert!(worst > 0.0, "no lane was compared");
     }
 
-    /// The AVX2 build gives the portable one's bits, lane for lane, over the same arguments as
-    /// [`sincos4_agrees_with_libm`], the lanes that fall back to libm among them.
+    /// The AVX2 build gives the portable one's bits, lane for lane, over [`arguments`] (up to
+    /// 1e6, so that lanes fall back to libm) and a few more values not finite or nearly zero.
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn sincos4_avx2_is_sincos4_bit_for_bit() {
         let Some(avx2) = Avx2::detect() else { return };
         let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
-        let check = |x: [f64; 4]| {
+        let mut check = |x: [f64; 4]| {
             let (portable, vector) = (sincos4(x), avx2.sincos4(x));
             for i in 0..4 {
                 let bits = |(s, c): ([f64; 4], [f64; 4])| (s[i].to_bits(), c[i].to_bits());
                 assert_eq!(bits(portable), bits(vector), "x = {:e} in lane {i} of {x:?}", x[i]);
             }
         };
-        for _ in 0..200_000 {
-            let scale = [1.0, 10.0, 100.0, 1e5, 1e6][(next() * 5.0) as usize % 5];
-            check(std::array::from_fn(|_| (2.0 * next() - 1.0) * scale));
-        }
-        let quarter = std::f64::consts::FRAC_PI_2;
-        for k in -64..=64 {
-            let x = f64::from(k) * quarter;
-            check([x, x.next_up(), x.next_down(), -x]);
-        }
-        check([LIMIT, -LIMIT, LIMIT.next_up(), 1e300]);
-        check([f64::NAN, f64::INFINITY, 0.0, -0.0]);
+        arguments(&mut next, &[1.0, 10.0, 100.0, 1e5, 1e6], &mut check);
         check([f64::NEG_INFINITY, -f64::NAN, f64::MIN_POSITIVE, -1e-310]);
     }
 }
