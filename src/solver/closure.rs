@@ -294,10 +294,10 @@ impl Root {
 /// collinear configuration the roots lie in long, curved valleys where plain steps only creep.
 ///
 /// Where the processor has AVX2 (checked at run time) the iteration runs in a build of this code
-/// for it, where the compiler vectorises some of the small products four lanes wide instead of
-/// two, and the evaluations' four sines and cosines are one AVX2 pass
-/// ([`super::trig::sincos4_avx2`]). It does the same IEEE operations in the same order (no fused
-/// multiply-add), so the roots are the same bits either way; a test compares the two.
+/// for it: the evaluations' four sines and cosines are one AVX2 pass
+/// ([`super::trig::sincos4_avx2`]), and the compiler vectorises what else it can for AVX2. It
+/// does the same IEEE operations in the same order (no fused multiply-add), so the roots are the
+/// same bits either way; a test compares the two.
 pub(crate) fn polish_unless(
     frame: &Frame,
     p: Params,
