@@ -193,15 +193,7 @@ fn a_vehicle_with_nearly_equal_radii_is_handled() {
 }
 
 fn dense() -> SeedOptions {
-    SeedOptions {
-        polar_rows: 96,
-        azimuth_columns: 128,
-        cap_rows: 16,
-        cap_subdivision: 1,
-        pole_rings: 10,
-        max_merit: 1.0,
-        max_seeds_per_type: 40,
-    }
+    SeedOptions::near_collinear()
 }
 
 /// The default search finds every type the dense one does, and a root no longer than it.
