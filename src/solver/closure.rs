@@ -367,33 +367,40 @@ fn polish(
         earlier[slot] = cost;
         let (normal, gradient) = normal_equations(&jac, &res);
         let mut improved = false;
-        for _ in 0..12 {
+        'damping: for _ in 0..12 {
             let Some(factors) = Ldl::new(&damped(&normal, lambda)) else {
                 lambda *= 10.0;
                 continue;
             };
-            let mut step = factors.solve(&(-gradient));
-            if accelerate {
-                step = accelerated(trig, frame, &p, &res, &jac, &factors, &step);
-            }
-            let trial = p + step;
-            // The Jacobian is only needed where a trial is accepted and has not converged.
-            let evaluation = Evaluation::new(frame, &trial, trig);
-            let trial_cost = evaluation.residual.norm_squared();
-            if trial_cost.is_finite() && trial_cost < cost {
-                p = trial;
-                res = evaluation.residual;
-                if frame.converged(&res) {
-                    return Some(Root::at(p, &res, iteration + 1));
+            let step = factors.solve(&(-gradient));
+            let bend = if accelerate {
+                accelerated(trig, frame, &p, &res, &jac, &factors, &step)
+            } else {
+                Vector5::zeros()
+            };
+            // Along the step's path `t step + t^2 bend`, shortened before the damping is raised.
+            for (shortened, t) in STEP_FRACTIONS.into_iter().enumerate() {
+                let trial = p + step * t + bend * (t * t);
+                // The Jacobian is only needed where a trial is accepted and has not converged.
+                let evaluation = Evaluation::new(frame, &trial, trig);
+                let trial_cost = evaluation.residual.norm_squared();
+                if trial_cost.is_finite() && trial_cost < cost {
+                    p = trial;
+                    res = evaluation.residual;
+                    if frame.converged(&res) {
+                        return Some(Root::at(p, &res, iteration + 1));
+                    }
+                    if abandon(&p) {
+                        return None;
+                    }
+                    jac = jacobian(&evaluation);
+                    cost = trial_cost;
+                    if shortened == 0 {
+                        lambda = (lambda * 0.2).max(MIN_DAMPING);
+                    }
+                    improved = true;
+                    break 'damping;
                 }
-                if abandon(&p) {
-                    return None;
-                }
-                jac = jacobian(&evaluation);
-                cost = trial_cost;
-                lambda = (lambda * 0.2).max(MIN_DAMPING);
-                improved = true;
-                break;
             }
             lambda *= 8.0;
         }
@@ -447,6 +454,19 @@ fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
     if res.norm_squared() < e.residual.norm_squared() { Root::at(p, &res, root.iterations + 1) } else { root }
 }
 
+/// The fractions `t` of a step at which [`polish_unless`] tries it, in order, before it raises the
+/// damping: the step's path is `t step + t^2 bend` (`bend`: the acceleration's term of
+/// [`accelerated`], or none), so a shortened accelerated step stays on the curve it was bent along.
+///
+/// A step the cost rejects used to be solved again with ten times the damping, which takes a new
+/// factorisation and, near-collinear, a new evaluation for the acceleration. A shorter step along
+/// the same path costs one evaluation. Seeds from the coarse grid overshoot in their first
+/// iterations: over 300 `nearcoll` cases, 37 % of the trials were rejected (1.2 a seed in the
+/// first iteration alone). Measured with callgrind (`family_plans FAMILY 50`, instructions per
+/// plan): `nearcoll` -14 %, `uturn` -3 %, the others within 1 %. A shortened step that is
+/// accepted leaves the damping as it was; a full one lowers it as before.
+const STEP_FRACTIONS: [f64; 3] = [1.0, 0.5, 0.25];
+
 /// The least damping of the iteration (the factor of the normal matrix's diagonal).
 const MIN_DAMPING: f64 = 1e-12;
 
@@ -454,12 +474,13 @@ const MIN_DAMPING: f64 = 1e-12;
 /// it.
 const GEODESIC_PROBE: f64 = 0.1;
 
-/// `step` with geodesic acceleration (Transtrum and Sethna, "Improvements to the
+/// The geodesic acceleration's term of `step` (Transtrum and Sethna, "Improvements to the
 /// Levenberg-Marquardt algorithm for nonlinear least-squares minimization", 2012): the residual's
 /// second derivative along the step, `r_vv`, measured by finite differences from one more
 /// evaluation, gives the correction `a = -(damped)^-1 J^T r_vv` (`damped`: the factors the step
-/// was solved with), and the step becomes `step + a / 2`, which follows a curved valley instead of
-/// leaving it along its tangent. The caller still accepts the step only if it lowers the cost.
+/// was solved with); the step becomes `step + a / 2` (returned: `a / 2`), which follows a curved
+/// valley instead of leaving it along its tangent. The caller still accepts the step only if it
+/// lowers the cost.
 ///
 /// Measured on 500 near-collinear configurations (`DENSE_SCALE=2 seeding_stress nearcoll 500`),
 /// the default grid's seeds without it lost 3 types and found 6 roots longer than the dense
@@ -483,7 +504,7 @@ fn accelerated(
         along += Vector6::new(top.x, top.y, top.z, bottom.x, bottom.y, bottom.z) * *s;
     }
     let second = ((probe - res) / h - along) * (2.0 / h);
-    step + damped.solve(&(-gradient(jac, &second))) * 0.5
+    damped.solve(&(-gradient(jac, &second))) * 0.5
 }
 
 #[cfg(test)]
