@@ -290,8 +290,9 @@ impl Root {
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
 /// dividing by zero.
 ///
-/// With `accelerate`, each step gets a second-order correction along it ([`accelerated`]); near a
-/// collinear configuration the roots lie in long, curved valleys where plain steps only creep.
+/// With `accelerate`, each step after the first gets a second-order correction along it
+/// ([`accelerated`]); near a collinear configuration the roots lie in long, curved valleys where
+/// plain steps only creep.
 ///
 /// Where the processor has AVX2 (checked at run time) the iteration runs in a build of this code
 /// for it: the evaluations' four sines and cosines are one AVX2 pass
@@ -373,7 +374,9 @@ fn polish(
                 continue;
             };
             let step = factors.solve(&(-gradient));
-            let bend = if accelerate {
+            // The first step from a seed descends into a valley rather than along one (see
+            // `accelerated`).
+            let bend = if accelerate && iteration > 0 {
                 accelerated(trig, frame, &p, &res, &jac, &factors, &step)
             } else {
                 Vector5::zeros()
@@ -487,6 +490,14 @@ const GEODESIC_PROBE: f64 = 0.1;
 /// search (one by 99 m), because seeds in a valley ran out of iterations; with it, none (and in
 /// 3 000 cases none lost, 4 roots 1.1e-6 to 1.1e-5 m longer). Elsewhere it costs an evaluation
 /// per step for little gain, so only near-collinear problems use it.
+///
+/// A seed's first step is not corrected: it comes from a grid cell up to half a cell off the
+/// valley floor and descends across the valley, where the correction measures the curvature
+/// across it and the step is mostly shortened or rejected anyway. Over 300 `nearcoll` cases,
+/// correcting every step but the first takes the evaluations from 493 to 441 a plan and the
+/// instructions by 4 % (`family_plans nearcoll 50`); `seeding_stress` finds the same as with
+/// every step corrected (`nearcoll` and `nearcoll5`, 3 000 cases each, at the dense density and
+/// at twice it: no type lost, no root longer).
 #[inline(always)]
 fn accelerated(
     trig: impl Sincos4,
