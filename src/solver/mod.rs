@@ -10,8 +10,7 @@
 //!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
 //!    actually converged to, whatever type its seed was for. A seed whose iterate enters the basin
 //!    of a root already found ([`BASIN`]) is dropped there. Near-collinear problems, whose roots
-//!    sit in long curved valleys, are polished with geodesic acceleration, and there a seed is
-//!    also dropped where it joins the path of an earlier seed to a root (`Trail`).
+//!    sit in long curved valleys, are polished with geodesic acceleration.
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
 //!    count. For each type the shortest verified root is reported; [`plan_with_roots_until`] also
 //!    keeps every distinct one ([`Roots`]).
@@ -433,7 +432,6 @@ fn plan_local(
     let mut buffers = BUFFERS.take();
     buffers.seeds.iter_mut().for_each(Vec::clear);
     buffers.found.clear();
-    buffers.trail.0.clear();
     let result = search(original, problem, &frame, &reversed, options, &check, &mut buffers, roots);
     BUFFERS.set(buffers);
     result
@@ -451,7 +449,7 @@ fn search(
     buffers: &mut Buffers,
     mut roots: Option<&mut Roots>,
 ) -> Result<Plan, Stopped> {
-    let Buffers { seeds, found, trail, path } = buffers;
+    let Buffers { seeds, found } = buffers;
     let tables = seed::Tables::for_problem(options, problem);
     seed::seeds(frame, frame, seed::Chart::Forward, options, &tables, seeds);
     check(None)?;
@@ -466,8 +464,7 @@ fn search(
 
     // `found` holds every root converged to so far: a seed whose iterate comes within [`BASIN`] of
     // one is heading for it and is dropped there, before its last iterations, its build and its
-    // check. Near-collinear seeds are also dropped where they join the `trail` of an earlier seed
-    // that reached a root.
+    // check.
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
@@ -482,22 +479,11 @@ fn search(
             }
             polish_unless(frame, p, [true, false, true, false, true], near_collinear, |_| false)
         });
-        path.clear();
-        let mut joined = false;
         let polished = polish_unless(frame, seed.p, [true; 5], near_collinear, |p| {
-            joined = found.iter().any(|q| same_root(p, q, BASIN))
-                || (near_collinear && path.len() >= Trail::SKIPPED && trail.near(p));
-            if near_collinear && !joined {
-                path.push(*p);
-            }
-            joined
+            found.iter().any(|q| same_root(p, q, BASIN))
         });
         if let Some(root) = &polished {
             found.push(root.p);
-        }
-        if polished.is_some() || joined {
-            // Either way this seed's path ends at a root already found.
-            trail.extend(path);
         }
         for root in [polished, planar.flatten()].iter().flatten() {
             build(problem, frame, root, |path| {
@@ -581,47 +567,6 @@ struct Buffers {
     seeds: [Vec<seed::Seed>; 4],
     /// Every root converged to so far in the plan.
     found: Vec<Params>,
-    /// The paths of the near-collinear seeds that reached a root.
-    trail: Trail,
-    /// The accepted iterates of the near-collinear seed being polished.
-    path: Vec<Params>,
-}
-
-/// The accepted iterates of the near-collinear seeds that reached a root already found (or were
-/// dropped on the way to one), sorted by `L`.
-///
-/// Near-collinear roots lie at the ends of long valleys, and most seeds land in a valley whose
-/// root an earlier seed has reached: they used to creep 30 to 55 iterations along the floor before
-/// coming within [`BASIN`] of that root. Iterates within [`BASIN`] of a point on the earlier
-/// seed's path are one Newton step from it, so they follow that path to the same root, and the
-/// seed is dropped there instead. The first [`Trail::SKIPPED`] iterates of a seed, which are still
-/// descending into a valley rather than moving along its floor, are neither tested nor kept.
-///
-/// On `nearcoll` case 480 of `seeding_stress`, the slowest plan of its 500-case runs, this takes
-/// the plan from 5.07 M to 3.91 M instructions; the mean over 100 near-collinear cases is
-/// unchanged (BENCHMARKS.md, "Session 7"). Over 3 000 cases each of `nearcoll` and `nearcoll5`
-/// the search finds the same roots with and without it, and against a reference of twice the
-/// usual density (500 cases each) none is lost or longer.
-#[derive(Default)]
-struct Trail(Vec<Params>);
-
-impl Trail {
-    /// Iterates at the start of each seed's path that the trail neither tests nor keeps.
-    const SKIPPED: usize = 4;
-
-    /// Adds the points of `path` past the first [`Trail::SKIPPED`].
-    fn extend(&mut self, path: &[Params]) {
-        for p in path.iter().skip(Self::SKIPPED) {
-            let at = self.0.partition_point(|q| q[4] < p[4]);
-            self.0.insert(at, *p);
-        }
-    }
-
-    /// Whether `p` is within [`BASIN`] of a point of the trail ([`same_root`]).
-    fn near(&self, p: &Params) -> bool {
-        let from = self.0.partition_point(|q| q[4] <= p[4] - BASIN);
-        self.0[from..].iter().take_while(|q| q[4] < p[4] + BASIN).any(|q| same_root(p, q, BASIN))
-    }
 }
 
 thread_local! {
@@ -744,23 +689,5 @@ mod tests {
             let got = angle_apart(a, b);
             assert!((got - expected).abs() <= 1e-12, "angle_apart({a}, {b}) = {got}, expected {expected}");
         }
-    }
-
-    #[test]
-    fn the_trail_keeps_all_but_the_first_iterates_and_finds_them_within_the_basin() {
-        let point = |l: f64, b: f64| Params::new(1.0, b, 2.0, 3.0, l);
-        let path: Vec<Params> = (0..10).map(|i| point(5.0 - 0.1 * f64::from(i), 0.5)).collect();
-        let mut trail = Trail::default();
-        trail.extend(&path);
-        assert_eq!(trail.0.len(), path.len() - Trail::SKIPPED);
-        assert!(trail.0.windows(2).all(|w| w[0][4] <= w[1][4]), "not sorted by L");
-        for (i, p) in path.iter().enumerate() {
-            let kept = i >= Trail::SKIPPED;
-            assert_eq!(trail.near(p), kept, "iterate {i} of the path");
-            // Within the basin in L and in an angle (modulo 2 pi), but not outside it.
-            assert_eq!(trail.near(&point(p[4] + 0.5 * BASIN, 0.5 + TAU - 0.5 * BASIN)), kept, "iterate {i}");
-            assert!(!trail.near(&point(p[4], 0.5 + 2.0 * BASIN)), "iterate {i}, off in b");
-        }
-        assert!(!trail.near(&point(4.45, 0.5)), "between two iterates");
     }
 }
