@@ -464,10 +464,10 @@ fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
 /// A step the cost rejects used to be solved again with ten times the damping, which takes a new
 /// factorisation and, near-collinear, a new evaluation for the acceleration. A shorter step along
 /// the same path costs one evaluation. Seeds from the coarse grid overshoot in their first
-/// iterations: over 300 `nearcoll` cases, 37 % of the trials were rejected (1.2 a seed in the
+/// iterations: over 300 `nearcoll` cases, 36 % of the trials were rejected (1.2 a seed in the
 /// first iteration alone). Measured with callgrind (`family_plans FAMILY 50`, instructions per
-/// plan): `nearcoll` -14 %, `uturn` -3 %, the others within 1 %. A shortened step that is
-/// accepted leaves the damping as it was; a full one lowers it as before.
+/// plan): `nearcoll` -14 %, `uturn` -2 %, `random` and `figure4` within 0.3 %. A shortened step
+/// that is accepted leaves the damping as it was; a full one lowers it as before.
 const STEP_FRACTIONS: [f64; 3] = [1.0, 0.5, 0.25];
 
 /// The least damping of the iteration (the factor of the normal matrix's diagonal).
