@@ -461,7 +461,7 @@ fn pinned(frame: &Frame, root: Root, free: [bool; 5]) -> Root {
 /// damping: the step's path is `t step + t^2 bend` (`bend`: the acceleration's term of
 /// [`accelerated`], or none), so a shortened accelerated step stays on the curve it was bent along.
 ///
-/// A step the cost rejects used to be solved again with ten times the damping, which takes a new
+/// A step the cost rejects used to be solved again with eight times the damping, which takes a new
 /// factorisation and, near-collinear, a new evaluation for the acceleration. A shorter step along
 /// the same path costs one evaluation. Seeds from the coarse grid overshoot in their first
 /// iterations: over 300 `nearcoll` cases, 36 % of the trials were rejected (1.2 a seed in the
