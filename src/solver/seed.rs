@@ -14,11 +14,13 @@
 //!
 //! Rows are uniform in the polar angle, plus rings converging on the U-turn pole.
 //!
-//! Only directions inside the cone that can hold a root are sampled: the chords of the arcs are at
-//! most `2 r_v` each, so `W` lies within `4 r_v` of `D` and `angle(x, D) <= asin(4 r_v / |D|)`;
-//! per cell the bound tightens to `asin(2 (r1 sin(t1/2) + r_v sin(t2/2)) / |D|)` with the arcs' own
-//! turn angles and an upper bound `r1` of the initial arc's radius over the cell, widened by half
-//! a cell.
+//! Only directions inside the cone that can hold a root are sampled. At a root `x` is parallel to
+//! `W`, so `x x D = s1 (x x d1) + s2 (x x d2)`; an arc of radius `r` turning by `t` has a chord
+//! `d` with `|x x d| = r (1 - cos t)`, its offset from the line of `x` (the chord bisects the arc's
+//! end tangents). Hence `sin(angle(x, D)) <= (r1 (1 - cos t1) + r_v (1 - cos t2)) / |D|`, with the
+//! arcs' own turn angles and an upper bound `r1` of the initial arc's radius over the cell,
+//! widened by half a cell; it is at most `4 r_v / |D|`, the cone of the whole search. (The bound
+//! `|d1| + |d2|` on `|W - D|` is larger by `1 / sin(t / 2)` an arc, and kept a fifth more cells.)
 
 use std::f64::consts::{PI, TAU};
 
@@ -656,13 +658,13 @@ impl<'a> Cone<'a> {
         };
         for (j, row) in rows.iter().enumerate().take(self.grid.rows.len()).skip(self.grid.lo) {
             let cols = row.width;
-            // The initial chord is at most 2 r_v sin(t/2), and sin(t/2) grows by at most margin/2
-            // across half a cell.
-            let chord1 = 2.0 * row.half_sin + margin;
+            // The initial arc's offset is at most r_v (1 - cos t), and 2 sin(t/2) grows by at most
+            // margin across half a cell.
+            let lateral1 = lateral(2.0 * row.half_sin + margin);
             // Every cell of this row is also skipped by the per-cell bound below when x . D is under
-            // its value for the largest final chord (2 r_v, slightly widened for rounding), so the
+            // its value for the largest final offset (2 r_v, slightly widened for rounding), so the
             // row's columns can be limited by that as well: the same cells are sampled, fewer visited.
-            let widest = (chord1 + 2.0 * (1.0 + 1e-12) + margin) / dist;
+            let widest = (lateral1 + 2.0 * (1.0 + 1e-12)) / dist;
             let row_limit = if widest < 1.0 {
                 cos_limit.max((1.0 - widest * widest).sqrt() * cos_margin - widest * sin_margin - 1e-9)
             } else {
@@ -688,7 +690,7 @@ impl<'a> Cone<'a> {
                 }
             };
             let (d, v2) = (row.ct * v1_d, row.ct * v1_v2);
-            let row_bound = RowBound { j, offset: row.offset, cols, st: row.st, ct: row.ct, d, v2, chord1 };
+            let row_bound = RowBound { j, offset: row.offset, cols, st: row.st, ct: row.ct, d, v2, lateral1 };
             cells_of_row(&bound, &row_bound, columns, range, sampled, merit);
         }
     }
@@ -802,28 +804,28 @@ struct Columns {
     d: Vec<f64>,
     /// The part of `x . v2` that depends on the azimuth.
     v2: Vec<f64>,
-    /// The initial chord's bound over a cell, as a fraction of `2 r_v sin(t/2)`:
-    /// `min(r1 + half a column, 1)`.
-    chord: Vec<f64>,
+    /// The initial arc's radius bound over a cell (`r1 / r_v`, by which the row's offset bound is
+    /// multiplied): `min(r1 + half a column, 1)`.
+    radius_bound: Vec<f64>,
     /// The initial arc's radius (`r / r_v`).
     radius: Vec<f64>,
 }
 
 impl Columns {
     /// The tables of the columns with `sin b` and `cos b` in `sin` and `cos`, from
-    /// `[d, v2, chord, radius]` of each: one loop over the columns, which the compiler vectorises.
+    /// `[d, v2, radius_bound, radius]` of each: one loop over the columns, which the compiler vectorises.
     #[inline(always)]
     fn fill(&mut self, sin: &[f64], cos: &[f64], column: impl Fn(f64, f64) -> [f64; 4]) {
-        let Self { d, v2, chord, radius } = self;
-        for table in [&mut *d, &mut *v2, &mut *chord, &mut *radius] {
+        let Self { d, v2, radius_bound, radius } = self;
+        for table in [&mut *d, &mut *v2, &mut *radius_bound, &mut *radius] {
             table.clear();
             table.resize(sin.len(), 0.0);
         }
-        let tables = d.iter_mut().zip(v2.iter_mut()).zip(chord.iter_mut()).zip(radius.iter_mut());
-        for ((((d, v2), chord), radius), (&sb, &cb)) in tables.zip(sin.iter().zip(cos)) {
-            [*d, *v2, *chord, *radius] = column(sb, cb);
+        let tables = d.iter_mut().zip(v2.iter_mut()).zip(radius_bound.iter_mut()).zip(radius.iter_mut());
+        for ((((d, v2), radius_bound), radius), (&sb, &cb)) in tables.zip(sin.iter().zip(cos)) {
+            [*d, *v2, *radius_bound, *radius] = column(sb, cb);
         }
-        for table in [d, v2, chord, radius] {
+        for table in [d, v2, radius_bound, radius] {
             wrap(table);
         }
     }
@@ -868,27 +870,29 @@ struct RowBound {
     /// The parts of `x . D` and `x . v2` that depend on the polar angle.
     d: f64,
     v2: f64,
-    /// The initial chord's bound over the row's cells, over `r1` (units of `r_v`).
-    chord1: f64,
+    /// The bound of the initial arc's offset `r1 (1 - cos t1)` over the row's cells, over `r1`
+    /// (units of `r_v`).
+    lateral1: f64,
 }
 
 impl CellBound<'_> {
     /// Whether the cell of `row` in the column with the given table entries can hold a root.
     ///
-    /// A root has `sin(angle(x, D)) <= (|d1| + |d2|) / |D|` with `|d2| <= 2 r_v sin(t2/2)`,
-    /// `t2 = angle(v2, x)`; half a cell of slack is allowed in `x`. The cell is skipped when
+    /// A root has `sin(angle(x, D)) <= (r1 (1 - cos t1) + r_v (1 - cos t2)) / |D|` with
+    /// `t2 = angle(v2, x)` (the module's comment); half a cell of slack is allowed in `x`, and
+    /// `2 sin(t2/2)` grows by at most as much ([`lateral`]). The cell is skipped when
     /// `angle(x, D) > asin(bound) + margin`, that is when
     /// `along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin)`, tested squared. At the pole
     /// the plane is free and only `r1 <= r_v` holds.
     #[inline(always)]
-    fn keeps(&self, row: &RowBound, col_d: f64, col_v2: f64, col_chord: f64) -> bool {
+    fn keeps(&self, row: &RowBound, col_d: f64, col_v2: f64, col_radius_bound: f64) -> bool {
         let along_d = row.d + row.st * col_d;
         if along_d < self.cos_limit {
             return false;
         }
-        let chord1 = if row.cols == 1 { row.chord1 } else { row.chord1 * col_chord };
-        let chord2 = 2.0 * (0.5 * (1.0 - (row.v2 + row.st * col_v2))).max(0.0).sqrt() + self.margin;
-        let bound = (chord1 + chord2) * self.inv_dist;
+        let lateral1 = if row.cols == 1 { row.lateral1 } else { row.lateral1 * col_radius_bound };
+        let chord2 = 2.0 * (0.5 * (1.0 - (row.v2 + row.st * col_v2))).max(0.0).sqrt();
+        let bound = (lateral1 + lateral(chord2 + self.margin)) * self.inv_dist;
         let lhs = along_d + bound * self.sin_margin;
         !(bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * self.cos_margin_squared))
     }
@@ -903,7 +907,7 @@ impl CellBound<'_> {
         sampled: &mut Vec<(usize, usize, usize)>,
     ) {
         for kk in range {
-            if self.keeps(row, columns.d[kk], columns.v2[kk], columns.chord[kk]) {
+            if self.keeps(row, columns.d[kk], columns.v2[kk], columns.radius_bound[kk]) {
                 let k = if kk >= row.cols { kk - row.cols } else { kk };
                 sampled.push((row.j, k, row.offset + k));
             }
@@ -935,7 +939,7 @@ impl CellBound<'_> {
         let (cos_limit, inv_dist, margin) = (splat(self.cos_limit), splat(self.inv_dist), splat(self.margin));
         let (sin_margin, cos_margin_squared) = (splat(self.sin_margin), splat(self.cos_margin_squared));
         let tables: [&[f64]; 6] =
-            [&columns.d, &columns.v2, &columns.chord, &columns.radius, self.sb, self.cb];
+            [&columns.d, &columns.v2, &columns.radius_bound, &columns.radius, self.sb, self.cb];
         let tables = tables.map(<[f64]>::len).into_iter().min().unwrap_or(0);
         assert!(range.end + LANES - 1 <= tables, "columns {range:?} of tables of {tables}");
         // SAFETY: kk < range.end, and each table holds range.end + LANES - 1 entries or more,
@@ -944,17 +948,18 @@ impl CellBound<'_> {
         let mut kk = range.start;
         while kk < range.end {
             let along_d = add(row_d, mul(st, load(&columns.d, kk)));
-            // At the pole the plane is free, and the chord's bound is the row's.
-            let chord1 = if row.cols == 1 {
-                splat(row.chord1)
+            // At the pole the plane is free, and the offset's bound is the row's.
+            let lateral1 = if row.cols == 1 {
+                splat(row.lateral1)
             } else {
-                mul(splat(row.chord1), load(&columns.chord, kk))
+                mul(splat(row.lateral1), load(&columns.radius_bound, kk))
             };
             // `max(q, 0)` is 0 where `q` is NaN, as `f64::max(q, 0)` is.
             let inner =
                 _mm256_max_pd(mul(splat(0.5), sub(one, add(row_v2, mul(st, load(&columns.v2, kk))))), zero);
-            let chord2 = add(mul(splat(2.0), _mm256_sqrt_pd(inner)), margin);
-            let bound = mul(add(chord1, chord2), inv_dist);
+            // `lateral`: `min(c, 2)` is 2 where `c` is NaN, as `f64::min(c, 2)` is.
+            let chord2 = _mm256_min_pd(add(mul(splat(2.0), _mm256_sqrt_pd(inner)), margin), splat(2.0));
+            let bound = mul(add(lateral1, mul(mul(chord2, chord2), splat(0.5))), inv_dist);
             let lhs = add(along_d, mul(bound, sin_margin));
             let behind = _mm256_or_pd(
                 lt(lhs, zero),
@@ -979,6 +984,14 @@ impl CellBound<'_> {
             kk += LANES;
         }
     }
+}
+
+/// An arc's offset from the line of `x`, `r (1 - cos t) = r c^2 / 2` (over `r`), from a bound `c`
+/// of its chord over `r`, `2 sin(t / 2)`; at most 2.
+#[inline(always)]
+fn lateral(chord: f64) -> f64 {
+    let c = chord.min(2.0);
+    c * c * 0.5
 }
 
 /// An upper bound of `acos(q)` for `q` in `[-1, 1]`, within 1e-4 of it: Abramowitz and Stegun

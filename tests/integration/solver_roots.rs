@@ -76,3 +76,64 @@ fn roots_agree_with_the_candidates_everywhere() {
     }
     assert!(several > 10, "only {several} type-cases with several roots: the test would miss their handling");
 }
+
+/// The seeding skips a direction `x` of the straight segment unless
+/// `|x x D| <= r1 (1 - cos t1) + r_v (1 - cos t2)` can hold near it (`D = Xf - X0`, `ri` and `ti`
+/// the arcs' radii and angles): at a root `x x D` is the sum of the arcs' own `x x chord`, whose
+/// lengths are `ri (1 - cos ti)`. Every verified root, of the fixture and of random, near-U-turn
+/// and near-collinear configurations, satisfies it; and some nearly reach it, so the bound is
+/// not loose.
+#[test]
+fn every_root_is_inside_the_seeding_cone() {
+    let mut problems: Vec<_> = reference_cases().iter().map(|c| c.problem).collect();
+    let mut rng = Rng(11);
+    problems.extend((0..300).map(|_| rng.problem()));
+    for _ in 0..200 {
+        // Near-U-turns: the goal heading within a few degrees of the start heading's reverse.
+        let p = rng.problem();
+        let v2 = -(p.start().direction.into_inner() + rng.unit() * rng.range(0.0, 0.1));
+        problems.push(problem(
+            p.start().position,
+            p.start().direction.into_inner(),
+            p.goal().position,
+            v2,
+            *p.vehicle(),
+        ));
+    }
+    for _ in 0..200 {
+        // Near-collinear: both headings within a few degrees of the line between the positions.
+        let p = rng.problem();
+        let d = (p.goal().position - p.start().position).normalize();
+        let (v1, v2) = (d + rng.unit() * rng.range(0.0, 0.05), d + rng.unit() * rng.range(0.0, 0.05));
+        problems.push(problem(p.start().position, v1, p.goal().position, v2, *p.vehicle()));
+    }
+    let (mut roots, mut tightest) = (0, 0.0f64);
+    for (i, p) in problems.iter().enumerate() {
+        let d = p.goal().position - p.start().position;
+        let (_, all) = plan_with_roots_until(p, &Deadline::never()).unwrap();
+        for kind in CscType::ALL {
+            for path in all.of(kind) {
+                let lateral = |arc: &csc3d::solver::Arc| arc.radius * (1.0 - arc.angle.cos());
+                let (a1, a2) = (&path.initial, &path.final_arc);
+                let (across, bound) = (path.straight.direction.cross(&d).norm(), lateral(a1) + lateral(a2));
+                assert!(
+                    across <= bound + 1e-9 * d.norm(),
+                    "case {i} {kind} root of {:.3} m: |x x D| = {across} m, over the bound {bound} m \
+                     (arcs of {:.4} and {:.4} rad)",
+                    path.length,
+                    a1.angle,
+                    a2.angle
+                );
+                assert!(
+                    a1.radius <= p.vehicle().vertical_radius() * (1.0 + 1e-12)
+                        && a2.radius <= p.vehicle().vertical_radius() * (1.0 + 1e-12),
+                    "case {i} {kind}: a radius above r_v"
+                );
+                tightest = tightest.max(across / bound);
+                roots += 1;
+            }
+        }
+    }
+    assert!(roots > 2000, "only {roots} roots checked");
+    assert!(tightest > 0.99, "no root within 1 % of the bound (the closest at {tightest}): is it loose?");
+}
