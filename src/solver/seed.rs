@@ -53,7 +53,8 @@ pub struct SeedOptions {
     /// two directions are close: the default search takes only the rings a problem needs
     /// ([`RINGS_ANGLE`]); other options always search all of theirs.
     pub pole_rings: usize,
-    /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds.
+    /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds,
+    /// nor are infinite ones (`W` behind `x`, or a cell not sampled).
     pub max_merit: f64,
     /// At most this many seeds per type and chart, best merit first.
     pub max_seeds_per_type: usize,
@@ -502,12 +503,14 @@ pub(crate) fn seeds(
     // Buffers are reused from plan to plan on this thread, so seeding does not allocate.
     let mut scratch = SCRATCH.take();
     cone.sample_cells(&mut scratch);
-    let Scratch { merit, sampled, minima, .. } = &mut scratch;
-    cone.grid.minima(merit, sampled, minima);
+    let Scratch { merit, runs, minima, .. } = &mut scratch;
+    cone.grid.minima(merit, runs, minima);
     cone.pick_seeds(forward, chart, opts, &mut scratch, out);
     // Back to all infinite for the next search: cheaper than filling the grid anew.
-    for &(_, _, index) in &scratch.sampled {
-        scratch.merit[index] = [f32::INFINITY; 4];
+    for run in &scratch.runs {
+        for cells in run.segments() {
+            scratch.merit[cells].fill([f32::INFINITY; 4]);
+        }
     }
     SCRATCH.set(scratch);
 }
@@ -565,9 +568,9 @@ impl<'a> Cone<'a> {
         self.frame.vehicle.radius(sin_inclination(&(b1.e2 * cb - b1.e1 * sb)))
     }
 
-    /// Stages 2 and 3: the cells of the cone's rows that the cone bounds cannot exclude, into
-    /// `scratch.sampled` (the other cells' merits stay infinite), and their merits into
-    /// `scratch.merit`.
+    /// Stages 2 and 3: the cells of the cone's rows that the cone bounds cannot exclude, as one
+    /// [`Run`] a row into `scratch.runs` (the other cells' merits stay infinite), and their merits
+    /// into `scratch.merit`.
     ///
     /// Within a row, `x . D = A + B cos(b - phi)`: the sampled columns are one arc of azimuths,
     /// bounded first for the row as a whole, then cell by cell ([`CellBound::keeps`]). Where the
@@ -588,8 +591,8 @@ impl<'a> Cone<'a> {
 
     /// [`Cone::sample_cells`] without AVX2: stage 2, then stage 3.
     fn sample_cells_portable(&self, scratch: &mut Scratch) {
-        self.sample_cells_with(scratch, |bound, row, columns, range, sampled, _| {
-            bound.row(row, columns, range, sampled)
+        self.sample_cells_with(scratch, |bound, row, columns, range, out| {
+            bound.row(row, columns, range, out.runs, out.cells)
         });
         self.cell_merits(scratch);
     }
@@ -598,8 +601,8 @@ impl<'a> Cone<'a> {
     #[target_feature(enable = "avx2")]
     fn sample_cells_avx2(&self, scratch: &mut Scratch) {
         let constants = MeritConstants::new(self.frame);
-        self.sample_cells_with(scratch, |bound, row, columns, range, sampled, merit| {
-            bound.row_avx2(row, columns, range, sampled, merit, &constants)
+        self.sample_cells_with(scratch, |bound, row, columns, range, out| {
+            bound.row_avx2(row, columns, range, out.runs, out.merit, &constants)
         });
     }
 
@@ -609,14 +612,7 @@ impl<'a> Cone<'a> {
     fn sample_cells_with(
         &self,
         scratch: &mut Scratch,
-        cells_of_row: impl Fn(
-            &CellBound,
-            &RowBound,
-            &Columns,
-            std::ops::Range<usize>,
-            &mut Vec<(usize, usize, usize)>,
-            &mut [[f32; 4]],
-        ),
+        cells_of_row: impl Fn(&CellBound, &RowBound, &Columns, std::ops::Range<usize>, &mut Sampling),
     ) {
         let Self { frame, tables, dist, dhat, cos_limit, .. } = *self;
         let rows = &tables.rows;
@@ -625,14 +621,15 @@ impl<'a> Cone<'a> {
         let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
         let phi = de2.atan2(de1).rem_euclid(TAU);
         let spread = de1.hypot(de2);
-        let Scratch { merit, sampled, columns, .. } = scratch;
+        let Scratch { merit, runs, cells: kept, columns, .. } = scratch;
         // Every cell is infinite between searches (`seeds` resets the ones it sampled), so only a
         // larger table needs new cells.
         let cells = self.grid.cells();
         if merit.len() < cells {
             merit.resize(cells, [f32::INFINITY; 4]);
         }
-        sampled.clear();
+        runs.clear();
+        kept.clear();
         let v2 = frame.b2.v;
         // x . D and x . v2 within a row are `ct (v1 . w) + st (cos b (e1 . w) + sin b (e2 . w))`;
         // the per-column parts are tabulated once, so a cell is tested without building x.
@@ -691,16 +688,18 @@ impl<'a> Cone<'a> {
             };
             let (d, v2) = (row.ct * v1_d, row.ct * v1_v2);
             let row_bound = RowBound { j, offset: row.offset, cols, st: row.st, ct: row.ct, d, v2, lateral1 };
-            cells_of_row(&bound, &row_bound, columns, range, sampled, merit);
+            let mut out = Sampling { runs, cells: kept, merit };
+            cells_of_row(&bound, &row_bound, columns, range, &mut out);
         }
     }
 
-    /// Stage 3: the merit `sin^2(angle(x, W))` of each sampled cell for the four types (infinite
-    /// where `W` is behind `x`), into `scratch.merit`: the cells go [`LANES`] at a time through
+    /// Stage 3: the merit `sin^2(angle(x, W))` of each sampled cell (`scratch.cells`) for the four
+    /// types (infinite where `W` is behind `x`), into `scratch.merit`: the cells go [`LANES`] at a
+    /// time through
     /// [`merits_of`], written lane by lane so that the compiler turns most steps into vector
     /// instructions.
     fn cell_merits(&self, scratch: &mut Scratch) {
-        let Scratch { merit, sampled, columns, .. } = scratch;
+        let Scratch { merit, cells: sampled, columns, .. } = scratch;
         let constants = MeritConstants::new(self.frame);
         for chunk in sampled.chunks(LANES) {
             // A short last chunk repeats its last cell; only the real ones are stored.
@@ -747,7 +746,7 @@ impl<'a> Cone<'a> {
             found.clear();
             for &(j, k, index, bits) in minima.iter() {
                 let m = merit[index][t];
-                if bits & 1 << t != 0 && f64::from(m) <= opts.max_merit {
+                if bits & 1 << t != 0 && m.is_finite() && f64::from(m) <= opts.max_merit {
                     found.push((m, j, k));
                     // At the pole x = v1 the initial arc has angle 0 and its plane angle has no
                     // effect, so Newton from there cannot turn the plane towards a root just off the
@@ -875,6 +874,58 @@ struct RowBound {
     lateral1: f64,
 }
 
+impl RowBound {
+    /// The run of the row's columns `first..=last` (unwrapped).
+    #[inline(always)]
+    fn run(&self, first: usize, last: usize) -> Run {
+        Run { j: self.j, offset: self.offset, cols: self.cols, first, len: last + 1 - first }
+    }
+}
+
+/// The sampled cells of one row: its columns from the first sampled to the last, in the order
+/// visited, unwrapped as in [`Columns`] (`first + len` may pass the row's width, never by a whole
+/// row). The cells between them that the bounds skipped keep their infinite merits; in a row
+/// the sampled cells are nearly contiguous (on the reference fixture 138 cells a plan in runs
+/// of 143).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Run {
+    j: usize,
+    /// Index of the row's first cell in the grid.
+    offset: usize,
+    cols: usize,
+    first: usize,
+    len: usize,
+}
+
+impl Run {
+    /// The grid indices of the run's cells: one range, or two where it wraps past the row's
+    /// last column.
+    fn segments(self) -> [std::ops::Range<usize>; 2] {
+        let end = self.first + self.len;
+        let wrapped = end.saturating_sub(self.cols);
+        [
+            self.offset + self.first.min(self.cols)..self.offset + end.min(self.cols),
+            self.offset..self.offset + wrapped,
+        ]
+    }
+
+    /// `(column, index in the grid)` of each cell of the run, in order.
+    #[inline(always)]
+    fn cells(self) -> impl Iterator<Item = (usize, usize)> {
+        (self.first..self.first + self.len).map(move |kk| {
+            let k = if kk >= self.cols { kk - self.cols } else { kk };
+            (k, self.offset + k)
+        })
+    }
+}
+
+/// Where the cells of a row go: [`Scratch`]'s runs, cells and merits.
+struct Sampling<'s> {
+    runs: &'s mut Vec<Run>,
+    cells: &'s mut Vec<(usize, usize, usize)>,
+    merit: &'s mut [[f32; 4]],
+}
+
 impl CellBound<'_> {
     /// Whether the cell of `row` in the column with the given table entries can hold a root.
     ///
@@ -898,19 +949,25 @@ impl CellBound<'_> {
     }
 
     /// The cells of `row` in the columns `range` (unwrapped: up to twice the row's width) that
-    /// [`CellBound::keeps`], into `sampled`.
+    /// [`CellBound::keeps`], into `cells`, and the row's [`Run`] of them into `runs`.
     fn row(
         &self,
         row: &RowBound,
         columns: &Columns,
         range: std::ops::Range<usize>,
-        sampled: &mut Vec<(usize, usize, usize)>,
+        runs: &mut Vec<Run>,
+        cells: &mut Vec<(usize, usize, usize)>,
     ) {
+        let mut extent = None;
         for kk in range {
             if self.keeps(row, columns.d[kk], columns.v2[kk], columns.radius_bound[kk]) {
                 let k = if kk >= row.cols { kk - row.cols } else { kk };
-                sampled.push((row.j, k, row.offset + k));
+                cells.push((row.j, k, row.offset + k));
+                extent = Some((extent.map_or(kk, |(first, _)| first), kk));
             }
+        }
+        if let Some((first, last)) = extent {
+            runs.push(row.run(first, last));
         }
     }
 
@@ -926,7 +983,7 @@ impl CellBound<'_> {
         row: &RowBound,
         columns: &Columns,
         range: std::ops::Range<usize>,
-        sampled: &mut Vec<(usize, usize, usize)>,
+        runs: &mut Vec<Run>,
         merit: &mut [[f32; 4]],
         constants: &MeritConstants,
     ) {
@@ -945,6 +1002,9 @@ impl CellBound<'_> {
         // SAFETY: kk < range.end, and each table holds range.end + LANES - 1 entries or more,
         // checked above.
         let load = |table: &[f64], kk: usize| unsafe { _mm256_loadu_pd(table.as_ptr().add(kk)) };
+        // The first column sampled (unwrapped), and the last group of columns with any, with its
+        // lanes sampled.
+        let (mut first, mut last) = (usize::MAX, (0, 0));
         let mut kk = range.start;
         while kk < range.end {
             let along_d = add(row_d, mul(st, load(&columns.d, kk)));
@@ -971,17 +1031,23 @@ impl CellBound<'_> {
             if kept != 0 {
                 let cells = [st, ct, load(self.sb, kk), load(self.cb, kk), load(&columns.radius, kk)];
                 let merits = merits_avx2(constants, cells);
+                if first == usize::MAX {
+                    first = kk + kept.trailing_zeros() as usize;
+                }
+                last = (kk, kept);
                 while kept != 0 {
                     let lane = kept.trailing_zeros() as usize;
                     let k = if kk + lane >= row.cols { kk + lane - row.cols } else { kk + lane };
                     let index = row.offset + k;
                     // SAFETY: stores the four f32 of one cell into its `[f32; 4]`.
                     unsafe { _mm_storeu_ps(merit[index].as_mut_ptr(), merits[lane]) };
-                    sampled.push((row.j, k, index));
                     kept &= kept - 1;
                 }
             }
             kk += LANES;
+        }
+        if first != usize::MAX {
+            runs.push(row.run(first, last.0 + (31 - last.1.leading_zeros()) as usize));
         }
     }
 }
@@ -1048,10 +1114,13 @@ pub(crate) fn straight_line_seeds(
 struct Scratch {
     /// The merit grid ([`Grid`]), all infinite between searches.
     merit: Vec<[f32; 4]>,
-    /// `(row, column, index in the grid)` of every sampled cell.
-    sampled: Vec<(usize, usize, usize)>,
-    /// `(row, column, index in the grid, bits)` of the sampled cells that are a local minimum of
-    /// some type: bit `t` is set where it is one of type `t`.
+    /// The sampled cells, a [`Run`] for each row with any.
+    runs: Vec<Run>,
+    /// `(row, column, index in the grid)` of every sampled cell, for the portable build's stage 3
+    /// (the AVX2 pass computes the merits as it bounds the cells).
+    cells: Vec<(usize, usize, usize)>,
+    /// `(row, column, index in the grid, bits)` of the cells of the runs that are a local minimum
+    /// of some type: bit `t` is set where it is one of type `t`.
     minima: Vec<(usize, usize, usize, u8)>,
     /// What the cell bounds and merits need of each column.
     columns: Columns,
@@ -1082,67 +1151,60 @@ impl Grid<'_> {
         self.rows[j].offset + k
     }
 
-    /// Stage 4: the `sampled` cells that are a local minimum of some type ([`Grid::local_minima`]),
-    /// into `minima`, in the order sampled.
+    /// Stage 4: the cells of the `runs` that are a local minimum of some type
+    /// ([`Grid::local_minima`]), into `minima`, in the order sampled. A cell the bounds skipped
+    /// between sampled ones is infinite, and a minimum only of types whose merit is infinite,
+    /// which [`Cone::pick_seeds`] never takes.
     ///
     /// Where the processor has AVX2 (checked at run time), two neighbouring cells of a row away
     /// from its ends and from the first and last rows are compared with their neighbours at once
     /// ([`Grid::pair_minima_avx2`]): their merits and each neighbour's are eight consecutive
     /// values of the grid. The comparisons are the same, so are the minima.
-    fn minima(
-        &self,
-        merit: &[[f32; 4]],
-        sampled: &[(usize, usize, usize)],
-        minima: &mut Vec<(usize, usize, usize, u8)>,
-    ) {
+    fn minima(&self, merit: &[[f32; 4]], runs: &[Run], minima: &mut Vec<(usize, usize, usize, u8)>) {
         minima.clear();
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the processor has AVX2, checked just above.
-            unsafe { self.minima_avx2(merit, sampled, minima) };
+            unsafe { self.minima_avx2(merit, runs, minima) };
             return;
         }
-        for &(j, k, index) in sampled {
-            let bits = self.local_minima(merit, j, k, index);
-            if bits != 0 {
-                minima.push((j, k, index, bits));
+        for run in runs {
+            for (k, index) in run.cells() {
+                let bits = self.local_minima(merit, run.j, k, index);
+                if bits != 0 {
+                    minima.push((run.j, k, index, bits));
+                }
             }
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn minima_avx2(
-        &self,
-        merit: &[[f32; 4]],
-        sampled: &[(usize, usize, usize)],
-        minima: &mut Vec<(usize, usize, usize, u8)>,
-    ) {
+    fn minima_avx2(&self, merit: &[[f32; 4]], runs: &[Run], minima: &mut Vec<(usize, usize, usize, u8)>) {
         let hi = self.rows.len() - 1;
-        let mut i = 0;
-        while i < sampled.len() {
-            let (j, k, index) = sampled[i];
-            let cols = self.rows[j].width;
-            // Both cells and all their neighbours in the rows' interiors: no wrapping, no pole.
-            let pair = sampled.get(i + 1) == Some(&(j, k + 1, index + 1))
-                && j >= 2
-                && j < hi
-                && k >= 1
-                && k + 2 < cols;
-            if pair {
-                let bits = self.pair_minima_avx2(merit, index, cols);
-                for (cell, bits) in [(0, bits & 0b1111), (1, bits >> 4)] {
-                    if bits != 0 {
-                        minima.push((j, k + cell, index + cell, bits));
+        for &Run { j, offset, cols, first, len } in runs {
+            // Rows whose neighbours above and below are whole rows: not the pole's, not the last.
+            let inner_row = j >= 2 && j < hi;
+            let (mut kk, end) = (first, first + len);
+            while kk < end {
+                let k = if kk >= cols { kk - cols } else { kk };
+                let index = offset + k;
+                // Both cells and all their neighbours in the row's interior: no wrapping.
+                if inner_row && kk + 1 < end && k >= 1 && k + 2 < cols {
+                    let bits = self.pair_minima_avx2(merit, index, cols);
+                    for (cell, bits) in [(0, bits & 0b1111), (1, bits >> 4)] {
+                        if bits != 0 {
+                            minima.push((j, k + cell, index + cell, bits));
+                        }
                     }
+                    kk += 2;
+                } else {
+                    let bits = self.local_minima(merit, j, k, index);
+                    if bits != 0 {
+                        minima.push((j, k, index, bits));
+                    }
+                    kk += 1;
                 }
-                i += 2;
-            } else {
-                let bits = self.local_minima(merit, j, k, index);
-                if bits != 0 {
-                    minima.push((j, k, index, bits));
-                }
-                i += 1;
             }
         }
     }
@@ -1264,6 +1326,11 @@ fn type_index(short1: bool, short2: bool) -> usize {
 mod tests {
     use super::*;
 
+    /// `(row, column, index in the grid)` of every cell of `runs`, in order.
+    fn run_cells(runs: &[Run]) -> Vec<(usize, usize, usize)> {
+        runs.iter().flat_map(|run| run.cells().map(move |(k, index)| (run.j, k, index))).collect()
+    }
+
     /// The merits of the vector code are those of the scalar formulas (`chords`, then
     /// `1 - (W . x)^2 / |W|^2`), and the AVX2 build of the grid's merits is the portable one, bit
     /// for bit.
@@ -1284,7 +1351,7 @@ mod tests {
             let Some(cone) = Cone::new(&frame, Chart::Forward, &tables) else { continue };
             let mut scratch = Scratch::default();
             cone.sample_cells_portable(&mut scratch);
-            for &(j, k, index) in &scratch.sampled {
+            for &(j, k, index) in &scratch.cells {
                 let row = &tables.rows[j];
                 let n1 = cone.normal(k);
                 let x = frame.b1.v * row.ct + n1 * row.st;
@@ -1311,11 +1378,8 @@ mod tests {
                 let mut avx2 = Scratch::default();
                 // SAFETY: the processor has AVX2, checked just above.
                 unsafe { cone.sample_cells_avx2(&mut avx2) };
-                assert_eq!(
-                    scratch.sampled, avx2.sampled,
-                    "case {case}: the cells sampled, portable then AVX2"
-                );
-                for &(j, k, index) in &scratch.sampled {
+                assert_eq!(scratch.runs, avx2.runs, "case {case}: the cells sampled, portable then AVX2");
+                for (j, k, index) in run_cells(&scratch.runs) {
                     let (a, b) = (scratch.merit[index], avx2.merit[index]);
                     assert!(
                         a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
@@ -1355,7 +1419,7 @@ mod tests {
             let portable = scratch.merit.clone();
             // SAFETY: the processor has AVX2, checked above.
             unsafe { cone.sample_cells_avx2(&mut scratch) };
-            for &(j, k, index) in &scratch.sampled {
+            for (j, k, index) in run_cells(&scratch.runs) {
                 let row = &tables.rows[j];
                 let x = frame.b1.v * row.ct + cone.normal(k) * row.st;
                 degenerate += usize::from((x - frame.b2.v * frame.b2.v.dot(&x)).norm_squared() < 1e-24);
@@ -1400,26 +1464,39 @@ mod tests {
                 cone.sample_cells_portable(&mut portable);
                 // SAFETY: the processor has AVX2, checked above.
                 unsafe { cone.sample_cells_avx2(&mut avx2) };
-                assert_eq!(portable.sampled, avx2.sampled, "case {case}, {chart:?}: portable, then AVX2");
+                assert_eq!(portable.runs, avx2.runs, "case {case}, {chart:?}: portable, then AVX2");
+                let in_runs = run_cells(&portable.runs);
+                assert!(
+                    portable.cells.iter().all(|cell| in_runs.contains(cell)),
+                    "case {case}, {chart:?}: a sampled cell outside the runs"
+                );
+                for cell @ &(j, k, index) in &in_runs {
+                    let skipped = !portable.cells.contains(cell);
+                    assert!(
+                        !skipped || avx2.merit[index] == [f32::INFINITY; 4],
+                        "case {case}, {chart:?}: cell ({j}, {k}) of a run was skipped but has merits {:?}",
+                        avx2.merit[index]
+                    );
+                }
                 let (mut scalar, mut paired) = (Vec::new(), Vec::new());
-                for &(j, k, index) in &portable.sampled {
+                for &(j, k, index) in &in_runs {
                     let bits = cone.grid.local_minima(&portable.merit, j, k, index);
                     if bits != 0 {
                         scalar.push((j, k, index, bits));
                     }
                 }
                 // SAFETY: the processor has AVX2, checked above.
-                unsafe { cone.grid.minima_avx2(&avx2.merit, &avx2.sampled, &mut paired) };
+                unsafe { cone.grid.minima_avx2(&avx2.merit, &avx2.runs, &mut paired) };
                 assert_eq!(scalar, paired, "case {case}, {chart:?}: local minima one by one, then in pairs");
                 minima += scalar.len();
-                for &(j, k, index) in &portable.sampled {
+                for &(j, k, index) in &in_runs {
                     let (a, b) = (portable.merit[index], avx2.merit[index]);
                     assert!(
                         a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
                         "case {case}, {chart:?}, cell ({j}, {k}): portable {a:?}, AVX2 {b:?}"
                     );
                 }
-                sampled += portable.sampled.len();
+                sampled += portable.cells.len();
                 searches += 1;
             }
         }
