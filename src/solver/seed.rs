@@ -398,18 +398,23 @@ fn merits_avx2(
     let (mul, add, sub) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd);
     let one = splat(1.0);
     let one_minus_ct = sub(one, ct);
-    let [mut x, mut d1] = [[one; 3]; 2];
+    // Loops rather than `array::map`: the compiler did not always inline a `map`'s closure here,
+    // and then every vector went through memory (40 % more instructions a plan).
+    let [mut x, mut d1, mut v, mut d] = [[one; 3]; 4];
     for i in 0..3 {
         let n = add(mul(splat(k.e1[i]), cb), mul(splat(k.e2[i]), sb));
         x[i] = add(mul(splat(k.v1[i]), ct), mul(n, st));
         d1[i] = mul(add(mul(splat(k.v1[i]), st), mul(n, one_minus_ct)), r1);
+        (v[i], d[i]) = (splat(k.v2[i]), splat(k.d[i]));
     }
-    let v = k.v2.map(splat);
     let dot =
         |a: &[__m256d; 3], b: &[__m256d; 3]| add(add(mul(a[0], b[0]), mul(a[1], b[1])), mul(a[2], b[2]));
     // `clamp(-1, 1)`: `max(-1, q)` and `min(1, q)` return `q` where it is NaN, as `clamp` does.
     let cos2 = _mm256_min_pd(one, _mm256_max_pd(splat(-1.0), dot(&v, &x)));
-    let rej = [0, 1, 2].map(|i| sub(x[i], mul(v[i], cos2)));
+    let mut rej = [one; 3];
+    for i in 0..3 {
+        rej[i] = sub(x[i], mul(v[i], cos2));
+    }
     let s2 = dot(&rej, &rej);
     let inv = _mm256_div_pd(one, _mm256_sqrt_pd(s2));
     let ux = sub(mul(v[1], x[2]), mul(v[2], x[1]));
@@ -420,23 +425,25 @@ fn merits_avx2(
     let r2 = mul(splat(law_c), add(sin_psi, _mm256_sqrt_pd(add(splat(law_m), mul(sin_psi, sin_psi)))));
     let one_minus_cos2 = sub(one, cos2);
     let degenerate = _mm256_cmp_pd::<_CMP_LT_OQ>(s2, splat(1e-24));
-    let d2 = [0, 1, 2].map(|i| {
+    let mut d2 = [one; 3];
+    for i in 0..3 {
         let chord = mul(add(mul(v[i], mul(s2, inv)), mul(rej[i], mul(one_minus_cos2, inv))), r2);
-        _mm256_blendv_pd(chord, mul(splat(k.degenerate_chord[i]), one_minus_cos2), degenerate)
-    });
-    let d = k.d.map(splat);
+        d2[i] = _mm256_blendv_pd(chord, mul(splat(k.degenerate_chord[i]), one_minus_cos2), degenerate);
+    }
     let infinite = splat(f64::INFINITY);
-    let types = TYPE_SIGN_VALUES.map(|(s1, s2)| {
+    let mut types = [_mm_setzero_ps(); 4];
+    for (merits, &(s1, s2)) in types.iter_mut().zip(&TYPE_SIGN_VALUES) {
         // `d - d1 s1 - d2 s2` with `s = +-1`: the products are exact, and `a - (-b)` is `a + b`.
-        let w = [0, 1, 2].map(|i| {
+        let mut w = [one; 3];
+        for i in 0..3 {
             let partial = if s1 > 0.0 { sub(d[i], d1[i]) } else { add(d[i], d1[i]) };
-            if s2 > 0.0 { sub(partial, d2[i]) } else { add(partial, d2[i]) }
-        });
+            w[i] = if s2 > 0.0 { sub(partial, d2[i]) } else { add(partial, d2[i]) };
+        }
         let along = dot(&w, &x);
         let merit = sub(one, _mm256_div_pd(mul(along, along), dot(&w, &w)));
         let ahead = _mm256_cmp_pd::<_CMP_GT_OQ>(along, _mm256_setzero_pd());
-        _mm256_cvtpd_ps(_mm256_blendv_pd(infinite, merit, ahead))
-    });
+        *merits = _mm256_cvtpd_ps(_mm256_blendv_pd(infinite, merit, ahead));
+    }
     // Lanes are cells, one vector per type: transpose to one vector per cell.
     let (lo01, hi01) = (_mm_unpacklo_ps(types[0], types[1]), _mm_unpackhi_ps(types[0], types[1]));
     let (lo23, hi23) = (_mm_unpacklo_ps(types[2], types[3]), _mm_unpackhi_ps(types[2], types[3]));
@@ -1227,11 +1234,15 @@ impl Grid<'_> {
         let pair = |cell: usize| unsafe { _mm256_loadu_ps(base.add(4 * cell)) };
         let m = pair(index);
         let (up, down) = (index - cols, index + cols);
-        // Earlier cells (left, and the row above) must be larger, later ones no smaller.
-        let earlier = [index - 1, up - 1, up, up + 1].map(|i| _mm256_cmp_ps::<_CMP_GT_OQ>(pair(i), m));
-        let later = [index + 1, down - 1, down, down + 1].map(|i| _mm256_cmp_ps::<_CMP_GE_OQ>(pair(i), m));
-        let all =
-            earlier.into_iter().chain(later).reduce(|a, b| _mm256_and_ps(a, b)).expect("eight neighbours");
+        // Earlier cells (left, and the row above) must be larger, later ones no smaller. (Loops, as
+        // in `merits_avx2`.)
+        let mut all = _mm256_cmp_ps::<_CMP_GT_OQ>(pair(index - 1), m);
+        for i in [up - 1, up, up + 1] {
+            all = _mm256_and_ps(all, _mm256_cmp_ps::<_CMP_GT_OQ>(pair(i), m));
+        }
+        for i in [index + 1, down - 1, down, down + 1] {
+            all = _mm256_and_ps(all, _mm256_cmp_ps::<_CMP_GE_OQ>(pair(i), m));
+        }
         _mm256_movemask_ps(all) as u8
     }
 
