@@ -19,10 +19,13 @@
 //! `d` with `|x x d| = r (1 - cos t)`, its offset from the line of `x` (the chord bisects the arc's
 //! end tangents). Hence `sin(angle(x, D)) <= (r1 (1 - cos t1) + r_v (1 - cos t2)) / |D|`, with the
 //! arcs' own turn angles and an upper bound `r1` of the initial arc's radius over the cell,
-//! widened by half a cell; it is at most `4 r_v / |D|`, the cone of the whole search. (The bound
-//! `|d1| + |d2|` on `|W - D|` is larger by `1 / sin(t / 2)` an arc, and kept a fifth more cells.)
+//! widened by the cell's margin (half its diagonal: how far its directions are from its sample);
+//! it is at most `4 r_v / |D|`, the cone of the whole search. (The bound `|d1| + |d2|` on
+//! `|W - D|` is larger by `1 / sin(t / 2)` an arc, and kept a fifth more cells.) A cell's margin
+//! is its row's: a column is `sin t` times narrower near the poles than at the equator, and the
+//! U-turn cap's and rings' rows are closer together than the uniform ones.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use nalgebra::Vector3;
 
@@ -132,6 +135,11 @@ struct Row {
     half_sin: f64,
     /// Number of azimuth columns in this row.
     width: usize,
+    /// How far a direction in one of the row's cells can be from the cell's sample (radians):
+    /// half its diagonal ([`cell_margin`]), with its sine and cosine.
+    margin: f64,
+    sin_margin: f64,
+    cos_margin: f64,
     /// Index of this row's first cell in a row-major grid of all the rows.
     offset: usize,
 }
@@ -155,10 +163,6 @@ pub(crate) struct Tables {
     /// pass reads a row's wrapped range of columns in order.
     sin_b: Vec<f64>,
     cos_b: Vec<f64>,
-    /// Half a grid diagonal (radians): how far a root can be from its nearest sample.
-    margin: f64,
-    cos_margin: f64,
-    sin_margin: f64,
 }
 
 impl Tables {
@@ -181,11 +185,23 @@ impl Tables {
         thetas.push(PI);
         let full = opts.azimuth_columns.max(3);
         let mut rows: Vec<Row> = Vec::with_capacity(thetas.len());
-        for theta in thetas {
+        for (i, &theta) in thetas.iter().enumerate() {
             let (st, ct) = theta.sin_cos();
             let width = if theta == 0.0 { 1 } else { full };
             let offset = rows.last().map_or(0, |r| r.offset + r.width);
-            rows.push(Row { theta, st, ct, half_sin: (0.5 * theta).sin(), width, offset });
+            // The cell reaches halfway to the rows on either side; the first row's, to the pole:
+            // `pick_seeds` seeds its best cell for a minimum at the pole, whose plane is free, so
+            // it must be sampled near any root in the pole's cell.
+            let below = match i {
+                0 => theta,
+                1 => 0.0,
+                _ => 0.5 * (theta + thetas[i - 1]),
+            };
+            let above = thetas.get(i + 1).map_or(theta, |next| 0.5 * (theta + next));
+            let margin = cell_margin(theta, below, above, TAU / width as f64);
+            let (sin_margin, cos_margin) = margin.sin_cos();
+            let half_sin = (0.5 * theta).sin();
+            rows.push(Row { theta, st, ct, half_sin, width, margin, sin_margin, cos_margin, offset });
         }
         let azimuths: Vec<f64> = (0..full).map(|k| TAU * k as f64 / full as f64).collect();
         let (mut sin_b, mut cos_b): (Vec<f64>, Vec<f64>) = azimuths.iter().map(|b| b.sin_cos()).unzip();
@@ -194,9 +210,7 @@ impl Tables {
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
-        let margin = 0.5 * h.hypot(TAU / full as f64);
-        let (sin_margin, cos_margin) = margin.sin_cos();
-        Self { rows, cap_start, loop_cap_end, azimuths, sin_b, cos_b, margin, cos_margin, sin_margin }
+        Self { rows, cap_start, loop_cap_end, azimuths, sin_b, cos_b }
     }
 
     /// The tables for `problem` with `opts`: for the default options, shared tables with the
@@ -216,6 +230,19 @@ impl Tables {
             .get_or_init(|| Tables::new(&SeedOptions { pole_rings: rings, ..SeedOptions::default() }));
         std::borrow::Cow::Borrowed(tables)
     }
+}
+
+/// Half the diagonal of the cell at polar angle `theta` that spans `below..above` in the polar angle
+/// and `column` in the azimuth: how far (radians) a direction in the cell can be from its sample.
+/// Along the polar angle it is the larger half of the span; along the azimuth a column is
+/// `sin(t) column` wide at polar angle `t`, at most `sin` of the span's polar angle nearest the
+/// equator. (The pole's cell, one sample for every azimuth, is the cap `t <= above`.)
+fn cell_margin(theta: f64, below: f64, above: f64, column: f64) -> f64 {
+    if theta == 0.0 {
+        return above;
+    }
+    let widest = if below <= FRAC_PI_2 && above >= FRAC_PI_2 { 1.0 } else { below.sin().max(above.sin()) };
+    (theta - below).max(above - theta).hypot(0.5 * column * widest)
 }
 
 /// A seed for the closure iteration, in the forward problem's parameters.
@@ -531,17 +558,18 @@ struct Cone<'a> {
     /// `|D|` and `D / |D|` (units of `r_v`).
     dist: f64,
     dhat: Vector3<f64>,
-    /// `cos` of the cone's half-angle widened by half a grid diagonal.
-    cos_limit: f64,
+    /// `sin` and `cos` of the cone's half-angle (each row widens it by its cells' margin).
+    sin_half: f64,
+    cos_half: f64,
 }
 
 impl<'a> Cone<'a> {
     /// The rows of `chart` that can reach the cone, or `None` if none can.
     ///
-    /// A root's `x` is within `asin(4 r_v / |D|)` of `D`; widened by half a grid diagonal, the cell
-    /// nearest to a root at the cone's edge is still sampled. A row at polar angle `t` is at least
+    /// A root's `x` is within `asin(4 r_v / |D|)` of `D`; widened by the margin of a row's cells,
+    /// the cell of a root at the cone's edge is still sampled. A row at polar angle `t` is at least
     /// `|t - g|` from `D`, with `g` the angle between `v1` and `D`: rows farther than the cone are
-    /// skipped whole.
+    /// skipped whole (those before the first row that reaches it and after the last).
     fn new(frame: &'a Frame, chart: Chart, tables: &'a Tables) -> Option<Self> {
         let rows = &tables.rows;
         let (first_row, last_row) = match chart {
@@ -551,14 +579,15 @@ impl<'a> Cone<'a> {
         };
         let dist = frame.d.norm();
         let dhat = frame.d / dist;
-        let half_angle = (4.0 / dist).min(1.0).asin();
-        let reach = (half_angle + tables.margin).min(PI);
+        let sin_half = (4.0 / dist).min(1.0);
+        let half_angle = sin_half.asin();
         let gamma = frame.b1.v.dot(&dhat).clamp(-1.0, 1.0).acos();
-        let in_band = |t: f64| (t - gamma).abs() <= reach;
-        let lo = (first_row..=last_row).find(|&j| in_band(rows[j].theta))?;
-        let hi = (lo..=last_row).take_while(|&j| in_band(rows[j].theta)).last().unwrap_or(lo);
+        let in_band = |j: &usize| (rows[*j].theta - gamma).abs() <= half_angle + rows[*j].margin;
+        let lo = (first_row..=last_row).find(in_band)?;
+        let hi = (lo..=last_row).rev().find(in_band).unwrap_or(lo);
         let grid = Grid { rows: &rows[..=hi], lo };
-        Some(Self { frame, tables, grid, dist, dhat, cos_limit: reach.cos() })
+        let cos_half = (1.0 - sin_half * sin_half).sqrt();
+        Some(Self { frame, tables, grid, dist, dhat, sin_half, cos_half })
     }
 
     /// The in-plane normal `n(b) = cos b e1 + sin b e2` of column `c`.
@@ -621,9 +650,8 @@ impl<'a> Cone<'a> {
         scratch: &mut Scratch,
         cells_of_row: impl Fn(&CellBound, &RowBound, &Columns, std::ops::Range<usize>, &mut Sampling),
     ) {
-        let Self { frame, tables, dist, dhat, cos_limit, .. } = *self;
+        let Self { frame, tables, dist, dhat, sin_half, cos_half, .. } = *self;
         let rows = &tables.rows;
-        let (margin, cos_margin, sin_margin) = (tables.margin, tables.cos_margin, tables.sin_margin);
         let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
         let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
         let phi = de2.atan2(de1).rem_euclid(TAU);
@@ -651,17 +679,16 @@ impl<'a> Cone<'a> {
             // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi).
             [cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius]
         });
-        let bound = CellBound {
-            sb: &tables.sin_b,
-            cb: &tables.cos_b,
-            cos_limit,
-            inv_dist: 1.0 / dist,
-            margin,
-            sin_margin,
-            cos_margin_squared: cos_margin * cos_margin,
-        };
+        let bound = CellBound { sb: &tables.sin_b, cb: &tables.cos_b, inv_dist: 1.0 / dist };
         for (j, row) in rows.iter().enumerate().take(self.grid.rows.len()).skip(self.grid.lo) {
             let cols = row.width;
+            let (margin, cos_margin, sin_margin) = (row.margin, row.cos_margin, row.sin_margin);
+            // cos(half angle + margin), or -1 where the sum passes a half turn (its sine < 0).
+            let cos_limit = if sin_half * cos_margin + cos_half * sin_margin < 0.0 {
+                -1.0
+            } else {
+                cos_half * cos_margin - sin_half * sin_margin
+            };
             // The initial arc's offset is at most r_v (1 - cos t), and 2 sin(t/2) grows by at most
             // margin across half a cell.
             let lateral1 = lateral(2.0 * row.half_sin + margin);
@@ -694,7 +721,20 @@ impl<'a> Cone<'a> {
                 }
             };
             let (d, v2) = (row.ct * v1_d, row.ct * v1_v2);
-            let row_bound = RowBound { j, offset: row.offset, cols, st: row.st, ct: row.ct, d, v2, lateral1 };
+            let row_bound = RowBound {
+                j,
+                offset: row.offset,
+                cols,
+                st: row.st,
+                ct: row.ct,
+                d,
+                v2,
+                lateral1,
+                cos_limit,
+                margin,
+                sin_margin,
+                cos_margin_squared: cos_margin * cos_margin,
+            };
             let mut out = Sampling { runs, cells: kept, merit };
             cells_of_row(&bound, &row_bound, columns, range, &mut out);
         }
@@ -854,14 +894,8 @@ struct CellBound<'a> {
     sb: &'a [f64],
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     cb: &'a [f64],
-    /// `cos` of the cone's half-angle widened by half a grid diagonal.
-    cos_limit: f64,
     /// `1 / |D|` (units of `r_v`).
     inv_dist: f64,
-    /// Half a grid diagonal, its sine and its cosine squared.
-    margin: f64,
-    sin_margin: f64,
-    cos_margin_squared: f64,
 }
 
 /// What the per-cell bound needs of a row.
@@ -879,6 +913,12 @@ struct RowBound {
     /// The bound of the initial arc's offset `r1 (1 - cos t1)` over the row's cells, over `r1`
     /// (units of `r_v`).
     lateral1: f64,
+    /// `cos` of the cone's half-angle widened by the row's cell margin.
+    cos_limit: f64,
+    /// The row's cell margin ([`Row::margin`]), its sine and its cosine squared.
+    margin: f64,
+    sin_margin: f64,
+    cos_margin_squared: f64,
 }
 
 impl RowBound {
@@ -937,22 +977,22 @@ impl CellBound<'_> {
     /// Whether the cell of `row` in the column with the given table entries can hold a root.
     ///
     /// A root has `sin(angle(x, D)) <= (r1 (1 - cos t1) + r_v (1 - cos t2)) / |D|` with
-    /// `t2 = angle(v2, x)` (the module's comment); half a cell of slack is allowed in `x`, and
-    /// `2 sin(t2/2)` grows by at most as much ([`lateral`]). The cell is skipped when
+    /// `t2 = angle(v2, x)` (the module's comment); the row's margin of slack is allowed in `x`,
+    /// and `2 sin(t2/2)` grows by at most as much ([`lateral`]). The cell is skipped when
     /// `angle(x, D) > asin(bound) + margin`, that is when
     /// `along_d + bound sin(margin) < sqrt(1 - bound^2) cos(margin)`, tested squared. At the pole
     /// the plane is free and only `r1 <= r_v` holds.
     #[inline(always)]
     fn keeps(&self, row: &RowBound, col_d: f64, col_v2: f64, col_radius_bound: f64) -> bool {
         let along_d = row.d + row.st * col_d;
-        if along_d < self.cos_limit {
+        if along_d < row.cos_limit {
             return false;
         }
         let lateral1 = if row.cols == 1 { row.lateral1 } else { row.lateral1 * col_radius_bound };
         let chord2 = 2.0 * (0.5 * (1.0 - (row.v2 + row.st * col_v2))).max(0.0).sqrt();
-        let bound = (lateral1 + lateral(chord2 + self.margin)) * self.inv_dist;
-        let lhs = along_d + bound * self.sin_margin;
-        !(bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * self.cos_margin_squared))
+        let bound = (lateral1 + lateral(chord2 + row.margin)) * self.inv_dist;
+        let lhs = along_d + bound * row.sin_margin;
+        !(bound < 1.0 && (lhs < 0.0 || lhs * lhs < (1.0 - bound * bound) * row.cos_margin_squared))
     }
 
     /// The cells of `row` in the columns `range` (unwrapped: up to twice the row's width) that
@@ -1000,8 +1040,8 @@ impl CellBound<'_> {
         let (mul, add, sub, lt) = (_mm256_mul_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_cmp_pd::<_CMP_LT_OQ>);
         let (st, ct, row_d, row_v2) = (splat(row.st), splat(row.ct), splat(row.d), splat(row.v2));
         let (one, zero) = (splat(1.0), _mm256_setzero_pd());
-        let (cos_limit, inv_dist, margin) = (splat(self.cos_limit), splat(self.inv_dist), splat(self.margin));
-        let (sin_margin, cos_margin_squared) = (splat(self.sin_margin), splat(self.cos_margin_squared));
+        let (cos_limit, inv_dist, margin) = (splat(row.cos_limit), splat(self.inv_dist), splat(row.margin));
+        let (sin_margin, cos_margin_squared) = (splat(row.sin_margin), splat(row.cos_margin_squared));
         let tables: [&[f64]; 6] =
             [&columns.d, &columns.v2, &columns.radius_bound, &columns.radius, self.sb, self.cb];
         let tables = tables.map(<[f64]>::len).into_iter().min().unwrap_or(0);
@@ -1457,7 +1497,7 @@ mod tests {
         let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
         let tables = Tables::new(&SeedOptions::default());
         let (mut sampled, mut searches, mut minima) = (0, 0, 0);
-        for case in 0..300 {
+        for case in 0..400 {
             let mut unit = || Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
             let (d, v1, v2) = (unit(), unit(), unit());
             let vehicle = Vehicle::from_performance(12.0, 1.1 + next(), 9.81).unwrap();
@@ -1536,6 +1576,48 @@ mod tests {
             }
         }
         assert_eq!(cases, 72);
+    }
+
+    /// Every direction of a cell is within the row's margin of the cell's sample: at random points
+    /// of every cell's span (halfway to the neighbouring rows, and to the pole from the first
+    /// row; half a column either side), for the default tables and the dense ones.
+    #[test]
+    fn a_cells_directions_are_within_its_margin_of_its_sample() {
+        let mut next = crate::solver::uniform(0x51_7cc1_b727_220a);
+        let direction = |t: f64, b: f64| Vector3::new(t.sin() * b.cos(), t.sin() * b.sin(), t.cos());
+        let mut checked = 0;
+        for opts in [SeedOptions::default(), SeedOptions::near_collinear()] {
+            let tables = Tables::new(&opts);
+            let rows = &tables.rows;
+            let column = TAU / opts.azimuth_columns as f64;
+            let mut tightest = 0.0f64;
+            for (i, row) in rows.iter().enumerate() {
+                let below = match i {
+                    0 => 0.0,
+                    1 => 0.0,
+                    _ => 0.5 * (row.theta + rows[i - 1].theta),
+                };
+                let above = rows.get(i + 1).map_or(row.theta, |r| 0.5 * (row.theta + r.theta));
+                let sample = direction(row.theta, 0.0);
+                // The span's corners first, then random points.
+                for n in 0..2004 {
+                    let (u, w) = if n < 4 { ((n / 2) as f64, (n % 2) as f64) } else { (next(), next()) };
+                    let t = below + (above - below) * u;
+                    let b = if row.width == 1 { TAU * w } else { (w - 0.5) * column };
+                    let apart = direction(t, b).angle(&sample);
+                    assert!(
+                        apart <= row.margin * (1.0 + 1e-12),
+                        "row {i} at {}: ({t}, {b}) is {apart} from its sample, margin {}",
+                        row.theta,
+                        row.margin
+                    );
+                    tightest = tightest.max(apart / row.margin);
+                    checked += 1;
+                }
+            }
+            assert!(tightest > 0.95, "no point within 5 % of a margin ({tightest}): are they loose?");
+        }
+        assert!(checked > 100_000, "only {checked} points");
     }
 
     #[test]
