@@ -46,12 +46,6 @@ impl ArcBasis {
     pub fn normals_from(&self, sb: f64, cb: f64) -> (Vector3<f64>, Vector3<f64>) {
         (self.e1 * cb + self.e2 * sb, self.e2 * cb - self.e1 * sb)
     }
-
-    /// The angle `b` at which `n(b)` points along `n` (any vector normal to `v`).
-    #[inline]
-    pub fn angle_of(&self, n: &Vector3<f64>) -> f64 {
-        n.dot(&self.e2).atan2(n.dot(&self.e1))
-    }
 }
 
 /// `sin(psi)` of a plane with unit normal `u`.

@@ -30,6 +30,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+use super::trig::atan2_seed;
 use crate::model::Problem;
 
 /// How densely the seeding search samples the tangent sphere.
@@ -294,7 +295,7 @@ fn short_arc_from_tangent(
     let s = rej.norm();
     let n = if s > 1e-12 { rej / s } else { basis.e1 };
     let r = frame.vehicle.radius(sin_inclination(&basis.v.cross(&n)));
-    ((basis.v * s + n * (1.0 - c)) * r, s.atan2(c), n)
+    ((basis.v * s + n * (1.0 - c)) * r, atan2_seed(s, c), n)
 }
 
 /// The short chords of both arcs at grid point `x = cos t v1 + sin t n1`: the initial arc's in
@@ -482,10 +483,17 @@ fn merits_avx2(
     ]
 }
 
+/// The angle `b` at which `n(b)` of `basis` points along `n` (any vector normal to its `v`), to
+/// within `3e-9` radians ([`atan2_seed`]): a seed's plane angle.
+#[inline]
+fn seed_angle_of(basis: &ArcBasis, n: &Vector3<f64>) -> f64 {
+    atan2_seed(n.dot(&basis.e2), n.dot(&basis.e1))
+}
+
 /// Parameters `(a, b)` of an initial-type arc (`short` or long) ending with tangent `x`.
 fn initial_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: bool) -> (f64, f64) {
     let (_, t, n) = short_arc_from_tangent(basis, frame, x);
-    if short { (t, basis.angle_of(&n)) } else { (TAU - t, basis.angle_of(&(-n))) }
+    if short { (t, seed_angle_of(basis, &n)) } else { (TAU - t, seed_angle_of(basis, &(-n))) }
 }
 
 /// Parameters `(a, b)` of a final arc starting with tangent `x`.
@@ -494,7 +502,7 @@ fn initial_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: 
 /// arc's, but its centre lies on the other side: `n2 = -n`.
 fn final_arc_params(basis: &ArcBasis, frame: &Frame, x: &Vector3<f64>, short: bool) -> (f64, f64) {
     let (_, t, n) = short_arc_from_tangent(basis, frame, x);
-    if short { (t, basis.angle_of(&(-n))) } else { (TAU - t, basis.angle_of(&n)) }
+    if short { (t, seed_angle_of(basis, &(-n))) } else { (TAU - t, seed_angle_of(basis, &n)) }
 }
 
 /// Which part of the sphere a search covers.
@@ -654,7 +662,7 @@ impl<'a> Cone<'a> {
         let rows = &tables.rows;
         let (v1, e1, e2) = (frame.b1.v, frame.b1.e1, frame.b1.e2);
         let (de1, de2) = (e1.dot(&dhat), e2.dot(&dhat));
-        let phi = de2.atan2(de1).rem_euclid(TAU);
+        let phi = atan2_seed(de2, de1).rem_euclid(TAU);
         let spread = de1.hypot(de2);
         let Scratch { merit, runs, cells: kept, columns, .. } = scratch;
         // Every cell is infinite between searches (`seeds` resets the ones it sampled), so only a
@@ -831,7 +839,7 @@ impl<'a> Cone<'a> {
                         // the reversed final arc the forward initial one, and x is reversed.
                         let (n_rev, _) = frame.b1.normals(b1);
                         let (a1f, b1f) = initial_arc_params(&forward.b1, forward, &(-x), *short2);
-                        let b2f = forward.b2.angle_of(&n_rev);
+                        let b2f = seed_angle_of(&forward.b2, &n_rev);
                         (type_index(*short2, *short1), Params::new(a1f, b1f, a1, b2f, l))
                     }
                 };

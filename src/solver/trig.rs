@@ -178,9 +178,68 @@ pub(crate) fn sincos4_avx2(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
     (sin, cos)
 }
 
+/// `atan2(y, x)` of finite arguments to within `3e-9` radians, in a few multiplications and two
+/// divisions rather than libm's correctly rounded `atan2` (about 140 instructions): for the
+/// seeding, whose angles only start the iteration (a grid cell is several degrees wide). Not for
+/// reported geometry.
+///
+/// The ratio `a` of the smaller magnitude to the larger is in `[0, 1]`; above `tan(pi/12)` it is
+/// reduced by `atan(a) = pi/6 + atan((a sqrt 3 - 1) / (a + sqrt 3))`, and `atan` of the result,
+/// at most `tan(pi/12) = 0.268` in magnitude, is its Taylor series to the 11th power (error at most
+/// `0.268^13 / 13 < 3e-9`). The octant follows from the signs and the larger magnitude, as for
+/// libm's; `(0, 0)` gives libm's signed zeros and `pi`s.
+pub(crate) fn atan2_seed(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_6, PI};
+    const SQRT_3: f64 = 1.732_050_807_568_877_2;
+    const TAN_PI_12: f64 = 0.267_949_192_431_122_7;
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay > ax;
+    let (lo, hi) = if steep { (ax, ay) } else { (ay, ax) };
+    if hi == 0.0 {
+        return if x.is_sign_negative() { PI.copysign(y) } else { 0.0f64.copysign(y) };
+    }
+    let a = lo / hi;
+    let (base, z) = if a > TAN_PI_12 { (FRAC_PI_6, (a * SQRT_3 - 1.0) / (a + SQRT_3)) } else { (0.0, a) };
+    let z2 = z * z;
+    let series = 1.0 / 9.0 - z2 * (1.0 / 11.0);
+    let series = -1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (-1.0 / 7.0 + z2 * series));
+    let mut angle = base + (z + z * z2 * series);
+    if steep {
+        angle = FRAC_PI_2 - angle;
+    }
+    if x < 0.0 {
+        angle = PI - angle;
+    }
+    if y.is_sign_negative() { -angle } else { angle }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn atan2_seed_is_within_3e_9_of_atan2_in_every_octant() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let angle = -std::f64::consts::PI + std::f64::consts::TAU * f64::from(i) / 200_000.0;
+            for scale in [1e-300, 1e-3, 1.0, 7.5, 1e12] {
+                let (y, x) = (angle.sin() * scale, angle.cos() * scale);
+                let error = (atan2_seed(y, x) - y.atan2(x)).abs();
+                // The same angle one turn away is the same angle (at +-pi).
+                let error = error.min((error - std::f64::consts::TAU).abs());
+                assert!(error < 3e-9, "atan2({y}, {x}): {} against {}", atan2_seed(y, x), y.atan2(x));
+                worst = worst.max(error);
+            }
+        }
+        assert!(worst > 1e-10, "the series is better than claimed ({worst}): is it tested?");
+        for (y, x) in
+            [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.0, 2.0), (-0.0, -2.0), (3.0, 0.0)]
+        {
+            let (got, want) = (atan2_seed(y, x), f64::atan2(y, x));
+            assert_eq!(got.to_bits(), want.to_bits(), "atan2({y}, {x}): {got} against {want}");
+        }
+        assert!(atan2_seed(f64::NAN, 1.0).is_nan() && atan2_seed(1.0, f64::NAN).is_nan());
+    }
 
     /// Against libm's `sincos` (correctly rounded to within an ulp) over the range the iteration
     /// uses and beyond: within 3e-16 absolutely everywhere up to `LIMIT`, exactly libm past it.
