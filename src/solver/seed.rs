@@ -60,7 +60,8 @@ pub struct SeedOptions {
     /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds,
     /// nor are infinite ones (`W` behind `x`, or a cell not sampled).
     pub max_merit: f64,
-    /// At most this many seeds per type and chart, best merit first.
+    /// At most this many seeds per type and chart, best merit first (with the default options a
+    /// near-collinear problem takes fewer, [`super::NEAR_COLLINEAR_SEEDS_PER_TYPE`]).
     pub max_seeds_per_type: usize,
 }
 
@@ -519,7 +520,8 @@ pub(crate) enum Chart {
     ReversedLoopCap,
 }
 
-/// Seeds of all four types from one chart of `frame`; `forward` is the problem the seeds are for
+/// Seeds of all four types from one chart of `frame`, at most `cap` of each ([`Cone::pick_seeds`]);
+/// `forward` is the problem the seeds are for
 /// (the same as `frame` for [`Chart::Forward`]; for the reversed charts `frame` is the reversed
 /// problem's).
 ///
@@ -538,6 +540,7 @@ pub(crate) fn seeds(
     forward: &Frame,
     chart: Chart,
     opts: &SeedOptions,
+    cap: usize,
     tables: &Tables,
     out: &mut [Vec<Seed>; 4],
 ) {
@@ -547,7 +550,7 @@ pub(crate) fn seeds(
     cone.sample_cells(&mut scratch);
     let Scratch { merit, runs, minima, .. } = &mut scratch;
     cone.grid.minima(merit, runs, minima);
-    cone.pick_seeds(forward, chart, opts, &mut scratch, out);
+    cone.pick_seeds(forward, chart, opts, cap, &mut scratch, out);
     // Back to all infinite for the next search: cheaper than filling the grid anew.
     for run in &scratch.runs {
         for cells in run.segments() {
@@ -682,7 +685,7 @@ impl<'a> Cone<'a> {
         let half_column = PI / cols as f64;
         columns.fill(&tables.sin_b[..cols], &tables.cos_b[..cols], |sb, cb| {
             let radius = self.radius_at(sb, cb);
-            // |d1| = 2 r1 sin(t1/2) with r1 the radius of the initial arc's plane. Within half a
+            // The initial arc's offset is r1 (1 - cos t1), r1 the radius of its plane. Within a
             // cell the plane angle moves by at most half a column, and the radius (in units of
             // r_v) by at most as much, since dr/ds <= 1 and |ds/db| <= 1 for s = sin(psi).
             [cb * de1 + sb * de2, cb * e1_v2 + sb * e2_v2, (radius + half_column).min(1.0), radius]
@@ -777,13 +780,15 @@ impl<'a> Cone<'a> {
     }
 
     /// Stage 5: for each type, the local minima with merit at most `opts.max_merit`, best first,
-    /// at most `opts.max_seeds_per_type`, as closure parameters of the `forward` problem into
-    /// `out`.
+    /// at most `cap` (`opts.max_seeds_per_type`, or fewer for a near-collinear problem,
+    /// [`super::NEAR_COLLINEAR_SEEDS_PER_TYPE`]), as closure parameters of the `forward` problem
+    /// into `out`.
     fn pick_seeds(
         &self,
         forward: &Frame,
         chart: Chart,
         opts: &SeedOptions,
+        cap: usize,
         scratch: &mut Scratch,
         out: &mut [Vec<Seed>; 4],
     ) {
@@ -819,7 +824,7 @@ impl<'a> Cone<'a> {
             }
             // Ties in merit go to the earlier cell, whatever order the cells were visited in.
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-            for &(_, j, k) in found.iter().take(opts.max_seeds_per_type) {
+            for &(_, j, k) in found.iter().take(cap) {
                 let row = rows[j];
                 let beta = tables.azimuths[k];
                 let (n1, r1) = (self.normal(k), columns.radius[k]);
