@@ -13,6 +13,8 @@
 //! the processor has AVX2 the iteration calls [`sincos4_avx2`], the same operations written in
 //! AVX2 instructions, four lanes in one register. Which one an evaluation calls is chosen by a
 //! [`Sincos4`] value: [`Portable`], or an [`Avx2`], which only exists where the processor has it.
+//!
+//! Also [`atan2_seed`]: an `atan2` to within `3e-9` radians for the seeding's angles.
 
 // The constants are musl's, digit for digit as its sources print them (more digits than a double
 // holds; each rounds to the intended double).
