@@ -1250,9 +1250,12 @@ impl Grid<'_> {
                 let k = if kk >= cols { kk - cols } else { kk };
                 let index = offset + k;
                 // Both cells and all their neighbours in the row's interior: no wrapping.
-                if inner_row && kk + 1 < end && k >= 1 && k + 2 < cols {
+                // A run's last cell is paired with the next cell of its row too; that one's bits
+                // are not taken.
+                if inner_row && k >= 1 && k + 2 < cols {
                     let bits = self.pair_minima_avx2(merit, index, cols);
-                    for (cell, bits) in [(0, bits & 0b1111), (1, bits >> 4)] {
+                    let second = if kk + 1 < end { bits >> 4 } else { 0 };
+                    for (cell, bits) in [(0, bits & 0b1111), (1, second)] {
                         if bits != 0 {
                             minima.push((j, k + cell, index + cell, bits));
                         }
@@ -1289,11 +1292,18 @@ impl Grid<'_> {
         let (up, down) = (index - cols, index + cols);
         // Earlier cells (left, and the row above) must be larger, later ones no smaller. (Loops, as
         // in `merits_avx2`.)
-        let mut all = _mm256_cmp_ps::<_CMP_GT_OQ>(pair(index - 1), m);
+        // Most cells are beaten in their own row already: those two first.
+        let mut all = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GT_OQ>(pair(index - 1), m),
+            _mm256_cmp_ps::<_CMP_GE_OQ>(pair(index + 1), m),
+        );
+        if _mm256_movemask_ps(all) == 0 {
+            return 0;
+        }
         for i in [up - 1, up, up + 1] {
             all = _mm256_and_ps(all, _mm256_cmp_ps::<_CMP_GT_OQ>(pair(i), m));
         }
-        for i in [index + 1, down - 1, down, down + 1] {
+        for i in [down - 1, down, down + 1] {
             all = _mm256_and_ps(all, _mm256_cmp_ps::<_CMP_GE_OQ>(pair(i), m));
         }
         _mm256_movemask_ps(all) as u8
