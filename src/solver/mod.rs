@@ -387,18 +387,6 @@ fn plan_checked(
 /// against 0.35-0.38 ms without, in three runs; at 4 seeds, 0.07-0.12 ms against 0.35-0.40 ms.
 pub const SEEDS_PER_CLOCK_CHECK: usize = 4;
 
-/// At most this many seeds of each type from each chart for a near-collinear problem with the
-/// default options, where the others take [`SeedOptions::max_seeds_per_type`] (6).
-///
-/// A near-collinear type usually has one root at the end of a long, flat valley of the merit, with
-/// many local minima along it: over 100 `nearcoll` cases 24 seeds were polished a plan, 20 of them
-/// dropped near a root found before, and those took 80 % of the plan's evaluations. The best five
-/// minima of a type find what six find: `DENSE_SCALE=2 seeding_stress` `nearcoll` and `nearcoll5`,
-/// 3 000 cases each, and `all 500` at both densities: no type lost, no root longer. Four left a
-/// `nearcoll` root 6.98 m longer in 3 000 cases (case 1744, CSC4), three a `nearcoll5` root in
-/// 500. `family_plans nearcoll 50`: 414.1 K -> 397.0 K instructions a plan (-4.1 %).
-pub const NEAR_COLLINEAR_SEEDS_PER_TYPE: usize = 5;
-
 /// Directions within this angle (radians, 5 degrees) of the start-goal line, forwards or
 /// backwards, make a configuration near-collinear.
 pub const NEAR_COLLINEAR_ANGLE: f64 = 5.0 * PI / 180.0;
@@ -465,11 +453,7 @@ fn search(
     let tables = seed::Tables::for_problem(options, problem);
     let off_line = off_line(problem);
     let near_collinear = off_line <= NEAR_COLLINEAR_ANGLE.sin();
-    let cap = if near_collinear && *options == SeedOptions::default() {
-        NEAR_COLLINEAR_SEEDS_PER_TYPE
-    } else {
-        options.max_seeds_per_type
-    };
+    let cap = options.seeds_per_type(near_collinear);
     seed::seeds(frame, frame, seed::Chart::Forward, options, cap, &tables, seeds);
     check(None)?;
     seed::seeds(reversed, frame, seed::Chart::ReversedCap, options, cap, &tables, seeds);

@@ -60,9 +60,19 @@ pub struct SeedOptions {
     /// Local minima with a larger merit (`sin^2` of the angle between `x` and `W`) are not seeds,
     /// nor are infinite ones (`W` behind `x`, or a cell not sampled).
     pub max_merit: f64,
-    /// At most this many seeds per type and chart, best merit first (with the default options a
-    /// near-collinear problem takes fewer, [`super::NEAR_COLLINEAR_SEEDS_PER_TYPE`]).
+    /// At most this many seeds per type and chart, best merit first.
     pub max_seeds_per_type: usize,
+    /// [`SeedOptions::max_seeds_per_type`] for a near-collinear problem.
+    ///
+    /// A near-collinear type usually has one root at the end of a long, flat valley of the merit,
+    /// with many local minima along it: over 100 `nearcoll` cases 24 seeds were polished a plan, 20
+    /// of them dropped near a root found before, and those took 80 % of the plan's evaluations.
+    /// The default search's best five minima of a type find what six find:
+    /// `DENSE_SCALE=2 seeding_stress` `nearcoll` and `nearcoll5`, 3 000 cases each, and `all 500`
+    /// at both densities: no type lost, no root longer. Four left a `nearcoll` root 6.98 m longer
+    /// in 3 000 cases (case 1744, CSC4), three a `nearcoll5` root in 500. `family_plans nearcoll
+    /// 50`: 414.1 K -> 397.0 K instructions a plan (-4.1 %).
+    pub near_collinear_seeds_per_type: usize,
 }
 
 /// The default options' [`SeedOptions::pole_rings`].
@@ -105,11 +115,18 @@ impl Default for SeedOptions {
             pole_rings: DEFAULT_POLE_RINGS,
             max_merit: 0.25,
             max_seeds_per_type: 6,
+            near_collinear_seeds_per_type: 5,
         }
     }
 }
 
 impl SeedOptions {
+    /// At most how many seeds of each type and chart a problem takes: `max_seeds_per_type`, or
+    /// `near_collinear_seeds_per_type` for a `near_collinear` one.
+    pub fn seeds_per_type(&self, near_collinear: bool) -> usize {
+        if near_collinear { self.near_collinear_seeds_per_type } else { self.max_seeds_per_type }
+    }
+
     /// Three times the density in both angles, every local minimum a seed: the reference that the
     /// near-collinear checks compare with (the tests use it at twice its density again). Until
     /// their seeds were polished with geodesic acceleration, near-collinear problems were searched
@@ -123,6 +140,7 @@ impl SeedOptions {
             pole_rings: 10,
             max_merit: 1.0,
             max_seeds_per_type: 40,
+            near_collinear_seeds_per_type: 40,
         }
     }
 }
@@ -780,9 +798,8 @@ impl<'a> Cone<'a> {
     }
 
     /// Stage 5: for each type, the local minima with merit at most `opts.max_merit`, best first,
-    /// at most `cap` (`opts.max_seeds_per_type`, or fewer for a near-collinear problem,
-    /// [`super::NEAR_COLLINEAR_SEEDS_PER_TYPE`]), as closure parameters of the `forward` problem
-    /// into `out`.
+    /// at most `cap` ([`SeedOptions::seeds_per_type`]), as closure parameters of the `forward`
+    /// problem into `out`.
     fn pick_seeds(
         &self,
         forward: &Frame,
@@ -890,6 +907,12 @@ impl Columns {
     }
 }
 
+/// The column of a row of `cols` columns at unwrapped index `kk` (below `2 cols`, [`wrap`]).
+#[inline(always)]
+fn column(kk: usize, cols: usize) -> usize {
+    if kk >= cols { kk - cols } else { kk }
+}
+
 /// `table` of a row's columns followed by itself and by its first [`LANES`] entries (or all, if
 /// fewer): a range of columns starting in the row and shorter than it can be read in order, and
 /// [`LANES`] at a time from any of them.
@@ -945,8 +968,8 @@ impl RowBound {
 /// The sampled cells of one row: its columns from the first sampled to the last, in the order
 /// visited, unwrapped as in [`Columns`] (`first + len` may pass the row's width, never by a whole
 /// row). The cells between them that the bounds skipped keep their infinite merits; in a row
-/// the sampled cells are nearly contiguous (on the reference fixture 138 cells a plan in runs
-/// of 143).
+/// the sampled cells are nearly contiguous (on the reference fixture 120 cells a plan in runs
+/// of 125).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Run {
     j: usize,
@@ -973,7 +996,7 @@ impl Run {
     #[inline(always)]
     fn cells(self) -> impl Iterator<Item = (usize, usize)> {
         (self.first..self.first + self.len).map(move |kk| {
-            let k = if kk >= self.cols { kk - self.cols } else { kk };
+            let k = column(kk, self.cols);
             (k, self.offset + k)
         })
     }
@@ -1021,7 +1044,7 @@ impl CellBound<'_> {
         let mut extent = None;
         for kk in range {
             if self.keeps(row, columns.d[kk], columns.v2[kk], columns.radius_bound[kk]) {
-                let k = if kk >= row.cols { kk - row.cols } else { kk };
+                let k = column(kk, row.cols);
                 cells.push((row.j, k, row.offset + k));
                 extent = Some((extent.map_or(kk, |(first, _)| first), kk));
             }
@@ -1097,7 +1120,7 @@ impl CellBound<'_> {
                 last = (kk, kept);
                 while kept != 0 {
                     let lane = kept.trailing_zeros() as usize;
-                    let k = if kk + lane >= row.cols { kk + lane - row.cols } else { kk + lane };
+                    let k = column(kk + lane, row.cols);
                     let index = row.offset + k;
                     // SAFETY: stores the four f32 of one cell into its `[f32; 4]`.
                     unsafe { _mm_storeu_ps(merit[index].as_mut_ptr(), merits[lane]) };
@@ -1247,7 +1270,7 @@ impl Grid<'_> {
             let inner_row = j >= 2 && j < hi;
             let (mut kk, end) = (first, first + len);
             while kk < end {
-                let k = if kk >= cols { kk - cols } else { kk };
+                let k = column(kk, cols);
                 let index = offset + k;
                 // Both cells and all their neighbours in the row's interior: no wrapping.
                 // A run's last cell is paired with the next cell of its row too; that one's bits
@@ -1290,9 +1313,8 @@ impl Grid<'_> {
         let pair = |cell: usize| unsafe { _mm256_loadu_ps(base.add(4 * cell)) };
         let m = pair(index);
         let (up, down) = (index - cols, index + cols);
-        // Earlier cells (left, and the row above) must be larger, later ones no smaller. (Loops, as
-        // in `merits_avx2`.)
-        // Most cells are beaten in their own row already: those two first.
+        // Earlier cells (left, and the row above) must be larger, later ones no smaller. Most cells
+        // are beaten in their own row already: those two first. (Loops, as in `merits_avx2`.)
         let mut all = _mm256_and_ps(
             _mm256_cmp_ps::<_CMP_GT_OQ>(pair(index - 1), m),
             _mm256_cmp_ps::<_CMP_GE_OQ>(pair(index + 1), m),
