@@ -209,15 +209,7 @@ impl Tables {
             let (st, ct) = theta.sin_cos();
             let width = if theta == 0.0 { 1 } else { full };
             let offset = rows.last().map_or(0, |r| r.offset + r.width);
-            // The cell reaches halfway to the rows on either side; the first row's, to the pole:
-            // `pick_seeds` seeds its best cell for a minimum at the pole, whose plane is free, so
-            // it must be sampled near any root in the pole's cell.
-            let below = match i {
-                0 => theta,
-                1 => 0.0,
-                _ => 0.5 * (theta + thetas[i - 1]),
-            };
-            let above = thetas.get(i + 1).map_or(theta, |next| 0.5 * (theta + next));
+            let (below, above) = cell_span(&thetas, i);
             let margin = cell_margin(theta, below, above, TAU / width as f64);
             let (sin_margin, cos_margin) = margin.sin_cos();
             let half_sin = (0.5 * theta).sin();
@@ -250,6 +242,20 @@ impl Tables {
             .get_or_init(|| Tables::new(&SeedOptions { pole_rings: rings, ..SeedOptions::default() }));
         std::borrow::Cow::Borrowed(tables)
     }
+}
+
+/// The polar angles `below..above` that the cells of row `i` (of the rows at `thetas`) cover:
+/// halfway to the rows on either side; the first row's reach to the pole, because `pick_seeds`
+/// seeds the first row's best cell for a minimum at the pole, whose plane is free, so it must be
+/// sampled near any root in the pole's cell.
+fn cell_span(thetas: &[f64], i: usize) -> (f64, f64) {
+    let theta = thetas[i];
+    let below = match i {
+        0 => theta,
+        1 => 0.0,
+        _ => 0.5 * (theta + thetas[i - 1]),
+    };
+    (below, thetas.get(i + 1).map_or(theta, |next| 0.5 * (theta + next)))
 }
 
 /// Half the diagonal of the cell at polar angle `theta` that spans `below..above` in the polar angle
@@ -1623,9 +1629,9 @@ mod tests {
         assert_eq!(cases, 72);
     }
 
-    /// Every direction of a cell is within the row's margin of the cell's sample: at random points
-    /// of every cell's span (halfway to the neighbouring rows, and to the pole from the first
-    /// row; half a column either side), for the default tables and the dense ones.
+    /// Every direction of a cell is within the row's margin of the cell's sample: at the corners
+    /// and random points of every cell's span ([`cell_span`], half a column either side), for the
+    /// default tables and the dense ones.
     #[test]
     fn a_cells_directions_are_within_its_margin_of_its_sample() {
         let mut next = crate::solver::uniform(0x51_7cc1_b727_220a);
@@ -1636,13 +1642,9 @@ mod tests {
             let rows = &tables.rows;
             let column = TAU / opts.azimuth_columns as f64;
             let mut tightest = 0.0f64;
+            let thetas: Vec<f64> = rows.iter().map(|row| row.theta).collect();
             for (i, row) in rows.iter().enumerate() {
-                let below = match i {
-                    0 => 0.0,
-                    1 => 0.0,
-                    _ => 0.5 * (row.theta + rows[i - 1].theta),
-                };
-                let above = rows.get(i + 1).map_or(row.theta, |r| 0.5 * (row.theta + r.theta));
+                let (below, above) = cell_span(&thetas, i);
                 let sample = direction(row.theta, 0.0);
                 // The span's corners first, then random points.
                 for n in 0..2004 {
