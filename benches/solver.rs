@@ -22,35 +22,10 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use csc3d::deadline::Deadline;
 use csc3d::mission::{Mission, RouteOptions, Waypoint, route, table};
-use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
+use csc3d::model::{Pose, Problem, Vehicle};
 use csc3d::solver::{plan, plan_until};
 use dubins_paths::f64::{DubinsPath, PosRot};
 use nalgebra::{Unit, Vector3};
-use serde_json::Value;
-
-fn vec3(v: &Value) -> Vector3<f64> {
-    Vector3::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap(), v[2].as_f64().unwrap())
-}
-
-fn reference_problems() -> Vec<Problem> {
-    let doc: Value = serde_json::from_str(include_str!("../tests/fixtures/reference_cases.json")).unwrap();
-    doc["cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| {
-            let pose = |p: &Value| Pose::new(vec3(&p["position"]), vec3(&p["direction"])).unwrap();
-            let v = &c["vehicle"];
-            let vehicle = Vehicle::from_performance(
-                v["airspeed"].as_f64().unwrap(),
-                v["max_load_factor"].as_f64().unwrap(),
-                v["gravity"].as_f64().unwrap_or(STANDARD_GRAVITY),
-            )
-            .unwrap();
-            Problem::new(pose(&c["start"]), pose(&c["goal"]), vehicle).unwrap()
-        })
-        .collect()
-}
 
 /// SplitMix64, so that the mission benches' cases are fixed by their seed.
 struct Rng(u64);
@@ -106,7 +81,7 @@ fn free_mission(vehicle: Vehicle) -> Mission {
 }
 
 fn mission_benches(c: &mut Criterion) {
-    let vehicle = *reference_problems()[0].vehicle();
+    let vehicle = *families::fixture()[0].vehicle();
     let poses = table_poses();
     let mission = free_mission(vehicle);
     let never = Deadline::never();
@@ -147,7 +122,7 @@ fn bench_cycle(
 }
 
 fn benches(c: &mut Criterion) {
-    let problems = reference_problems();
+    let problems = families::fixture();
     let figure4 = problems[0];
     let mut group = c.benchmark_group("plan");
     group.bench_function("figure4", |b| b.iter(|| plan(black_box(&figure4))));

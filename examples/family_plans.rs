@@ -7,7 +7,8 @@
 //! ```
 //!
 //! The instructions per plan are the total over CASES, less a run with CASES = 0 (start-up and
-//! the generator). Families as in `seeding_stress`; `figure4` is the paper's example.
+//! the generator). Families as in `seeding_stress`; `figure4` is the paper's example, and `fixture`
+//! the reference fixture's configurations in order, cycling (the cases of `plan/reference_mean`).
 
 #[path = "support/families.rs"]
 mod families;
@@ -20,9 +21,12 @@ fn main() {
     let family = args.next().unwrap_or_else(|| "random".into());
     let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(100);
     let mut rng = families::Rng(42);
+    let fixture = if family == "fixture" { families::fixture() } else { Vec::new() };
     let problems: Vec<Problem> = (0..cases)
-        .map(|_| {
-            if family == "figure4" {
+        .map(|i| {
+            if family == "fixture" {
+                fixture[i % fixture.len()]
+            } else if family == "figure4" {
                 families::figure4()
             } else {
                 families::case(&family, &mut rng).unwrap_or_else(|| {
