@@ -9,8 +9,8 @@
 //! 2. [`closure`]: each seed is polished by damped Newton on the closure equations written in
 //!    arc-angle / plane-angle form (no `tan(theta/2)`). A root is classified by the arc angles it
 //!    actually converged to, whatever type its seed was for. A seed whose iterate enters the basin
-//!    of a root already found ([`BASIN`]) is dropped there. Near-collinear problems, whose roots
-//!    sit in long curved valleys, are polished with geodesic acceleration.
+//!    of a root already found ([`SeedOptions::basin`]) is dropped there. Near-collinear problems,
+//!    whose roots sit in long curved valleys, are polished with geodesic acceleration.
 //! 3. The root's geometry is built explicitly and [`verify`]d independently; only verified paths
 //!    count. For each type the shortest verified root is reported; [`plan_with_roots_until`] also
 //!    keeps every distinct one ([`Roots`]).
@@ -463,9 +463,9 @@ fn search(
     // Both directions along the line: the problem is symmetric under rotation about it.
     let collinear = off_line < COLLINEAR_TOL;
 
-    // `found` holds every root converged to so far: a seed whose iterate comes within [`BASIN`] of
-    // one is heading for it and is dropped there, before its last iterations, its build and its
-    // check.
+    // `found` holds every root converged to so far: a seed whose iterate comes within
+    // `options.basin` of one is heading for it and is dropped there, before its last iterations,
+    // its build and its check.
     let mut best: [Option<CscPath>; 4] = [None; 4];
     let tolerance = verify::Tolerances::for_problem(problem).position;
     let mut failure: [Option<VerifyError>; 4] = Default::default();
@@ -481,7 +481,7 @@ fn search(
             polish_unless(frame, p, [true, false, true, false, true], near_collinear, |_| false)
         });
         let polished = polish_unless(frame, seed.p, [true; 5], near_collinear, |p| {
-            found.iter().any(|q| same_root(p, q, BASIN))
+            found.iter().any(|q| same_root(p, q, options.basin))
         });
         if let Some(root) = &polished {
             found.push(root.p);
@@ -526,12 +526,6 @@ fn search(
         .map(|p| p.kind);
     Ok(Plan { candidates, optimal })
 }
-
-/// How close (radians in each angle, `r_v` in `L`) an iterate must come to a root already found
-/// for its seed to be dropped as a duplicate. Newton converges quadratically there: the iterate
-/// is one or two steps from that root. Against the 16x denser search (`seeding_stress`, every
-/// family, 500 cases each) dropping at this radius loses no type and lengthens no root.
-const BASIN: f64 = 1e-3;
 
 /// Whether `p` is within `radius` of root `q` in every unknown (angles modulo `2 pi`).
 fn same_root(p: &Params, q: &Params, radius: f64) -> bool {

@@ -33,7 +33,8 @@ use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
 use super::trig::atan2_seed;
 use crate::model::Problem;
 
-/// How densely the seeding search samples the tangent sphere.
+/// How densely the seeding search samples the tangent sphere, how many seeds it keeps, and when
+/// a seed's polishing stops as a duplicate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeedOptions {
     /// Uniform polar rows over `[0, pi]` about `v1` (row 0 is the pole `x = v1`).
@@ -73,6 +74,18 @@ pub struct SeedOptions {
     /// in 3 000 cases (case 1744, CSC4), three a `nearcoll5` root in 500. `family_plans nearcoll
     /// 50`: 414.1 K -> 397.0 K instructions a plan (-4.1 %).
     pub near_collinear_seeds_per_type: usize,
+    /// How close (radians in each angle, `r_v` in `L`, the largest of the five differences) an
+    /// iterate must come to a root already found for its seed to be dropped as heading for it.
+    ///
+    /// Most seeds of a near-U-turn or near-collinear problem end at a root another seed found
+    /// first, and they took 78 % of the accepted iterations of 100 `nearcoll` plans at 1e-3. Over
+    /// 300 cases of every `seeding_stress` family, the two closest distinct roots of one problem
+    /// were 0.094 apart (`uturn`), and no seed that went on to a new root came within 0.03 of an
+    /// earlier one (within 0.1, one did). The default, 0.03, drops those seeds 12 % of the
+    /// accepted iterations earlier in `nearcoll` plans and 15 % in `uturn` ones. The dense search
+    /// keeps 1e-3, where Newton's iterate is a step or two from the root, so that
+    /// `seeding_stress` checks the wider basin against the narrow one.
+    pub basin: f64,
 }
 
 /// The default options' [`SeedOptions::pole_rings`].
@@ -116,6 +129,7 @@ impl Default for SeedOptions {
             max_merit: 0.25,
             max_seeds_per_type: 6,
             near_collinear_seeds_per_type: 5,
+            basin: 0.03,
         }
     }
 }
@@ -141,6 +155,7 @@ impl SeedOptions {
             max_merit: 1.0,
             max_seeds_per_type: 40,
             near_collinear_seeds_per_type: 40,
+            basin: 1e-3,
         }
     }
 }
