@@ -54,11 +54,12 @@ pub(crate) fn sin_inclination(u: &Vector3<f64>) -> f64 {
     (u.x * u.x + u.y * u.y).sqrt().min(1.0)
 }
 
-/// `psi` in `[0, pi/2]` of a plane with unit normal `u`; `atan2` stays accurate near a vertical
-/// plane, where `asin` of a sine close to one is not.
+/// `psi` in `[0, pi/2]` of a plane with unit normal `u` and `sin(psi) = sin` (its
+/// [`sin_inclination`]); `atan2` stays accurate near a vertical plane, where `asin` of a sine
+/// close to one is not.
 #[inline]
-pub(crate) fn inclination(u: &Vector3<f64>) -> f64 {
-    u.x.hypot(u.y).atan2(u.z.abs())
+pub(crate) fn inclination(sin: f64, u: &Vector3<f64>) -> f64 {
+    sin.atan2(u.z.abs())
 }
 
 /// The scaled problem: `X0` at the origin, lengths in units of `r_v`.

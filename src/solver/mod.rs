@@ -595,32 +595,34 @@ fn build(problem: &Problem, frame: &Frame, root: &Root, mut each: impl FnMut(Csc
 /// The explicit geometry for arc angles and plane angles `[a1, b1, a2, b2]`: the straight joins
 /// the two arcs' tangent points.
 fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root: &Root) -> CscPath {
-    let [a1, b1, a2, b2] = p;
+    let [a1, _, a2, _] = p;
     let rv = problem.vehicle().vertical_radius();
-    let (n1, u1) = frame.b1.normals(b1);
-    let (n2, u2) = frame.b2.normals(b2);
+    // One pass for the four sines and cosines (within 3e-16 of libm's; verification does its own).
+    let (sin, cos) = trig::sincos4(p);
+    let (n1, u1) = frame.b1.normals_from(sin[1], cos[1]);
+    let (n2, u2) = frame.b2.normals_from(sin[3], cos[3]);
     let v1 = frame.b1.v;
     let vehicle = problem.vehicle();
-    let r1 = vehicle.radius_from_sin(sin_inclination(&u1));
-    let r2 = vehicle.radius_from_sin(sin_inclination(&u2));
+    let (s1, s2) = (sin_inclination(&u1), sin_inclination(&u2));
+    let (r1, r2) = (vehicle.radius_from_sin(s1), vehicle.radius_from_sin(s2));
     let x0 = problem.start().position;
     let xf = problem.goal().position;
 
-    let (sa1, ca1) = libm::sincos(a1);
+    let (sa1, ca1) = (sin[0], cos[0]);
     let x = Unit::new_normalize(v1 * ca1 + n1 * sa1);
     // P1 = X0 + r1 [sin a1 v1 + (1 - cos a1) n1]; centre X0 + r1 n1.
     let p1 = x0 + (v1 * sa1 + n1 * (1.0 - ca1)) * r1;
     // P2 from the goal's side, Xf - r2 [sin a2 v2 - (1 - cos a2) n2], so that the final arc is
     // exactly tangent where it starts; the closure residual then shows as the straight's tiny
     // deviation from x over its whole length, not as a kink at P2.
-    let (sa2, ca2) = libm::sincos(a2);
+    let (sa2, ca2) = (sin[2], cos[2]);
     let p2 = xf - (frame.b2.v * sa2 - n2 * (1.0 - ca2)) * r2;
     let initial = Arc {
         center: x0 + n1 * r1,
         radius: r1,
         axis: Unit::new_normalize(u1),
         angle: a1,
-        inclination: inclination(&u1),
+        inclination: inclination(s1, &u1),
         start: x0,
         end: p1,
         length: r1 * a1,
@@ -632,7 +634,7 @@ fn build_path(problem: &Problem, frame: &Frame, kind: CscType, p: [f64; 4], root
         radius: r2,
         axis: Unit::new_normalize(u2),
         angle: a2,
-        inclination: inclination(&u2),
+        inclination: inclination(s2, &u2),
         start: p2,
         end: xf,
         length: r2 * a2,
