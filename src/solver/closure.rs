@@ -281,10 +281,11 @@ impl Root {
 }
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
-/// if it stalls ([`STALL_WINDOW`]), or as soon as an accepted iterate satisfies `abandon` (called
-/// with every accepted iterate that has not converged; used to stop a seed that has entered the
-/// basin of a root already found). The unknowns where `free` is false are held at their seed
-/// values (used to keep both arcs in one chosen plane).
+/// if it stalls ([`STALL_WINDOW`]), or as soon as `abandon` holds for an accepted iterate that has
+/// not converged or for the point a step aims at (before the step's trials are evaluated, and
+/// before its acceleration): used to stop a seed that has entered, or is about to enter, the basin
+/// of a root already found. The unknowns where `free` is false are held at their seed values
+/// (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
 /// angle `b` has no effect and the Jacobian loses rank; damping leaves `b` where it is instead of
@@ -374,6 +375,10 @@ fn polish(
                 continue;
             };
             let step = factors.solve(&(-gradient));
+            // A step into a found root's basin: the seed is heading for that root.
+            if abandon(&(p + step)) {
+                return None;
+            }
             // The first step from a seed descends into a valley rather than along one (see
             // `accelerated`).
             let bend = if accelerate && iteration > 0 {
