@@ -30,6 +30,8 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+#[cfg(target_arch = "x86_64")]
+use super::trig::Avx2;
 use super::trig::atan2_seed;
 use crate::model::Problem;
 
@@ -667,9 +669,9 @@ impl<'a> Cone<'a> {
     /// sampled, their merits are the same bits, and so are the seeds, on every machine.
     fn sample_cells(&self, scratch: &mut Scratch) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            unsafe { self.sample_cells_avx2(scratch) };
+        if let Some(avx2) = Avx2::detect() {
+            // SAFETY: an `Avx2` exists only where the processor has AVX2.
+            unsafe { self.sample_cells_avx2(avx2, scratch) };
             return;
         }
         self.sample_cells_portable(scratch);
@@ -685,7 +687,7 @@ impl<'a> Cone<'a> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn sample_cells_avx2(&self, scratch: &mut Scratch) {
+    fn sample_cells_avx2(&self, _avx2: Avx2, scratch: &mut Scratch) {
         let constants = MeritConstants::new(self.frame);
         self.sample_cells_with(scratch, |bound, row, columns, range, out| {
             bound.row_avx2(row, columns, range, out.runs, out.merit, &constants)
@@ -1267,9 +1269,9 @@ impl Grid<'_> {
     fn minima(&self, merit: &[[f32; 4]], runs: &[Run], minima: &mut Vec<(usize, usize, usize, u8)>) {
         minima.clear();
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            unsafe { self.minima_avx2(merit, runs, minima) };
+        if let Some(avx2) = Avx2::detect() {
+            // SAFETY: an `Avx2` exists only where the processor has AVX2.
+            unsafe { self.minima_avx2(avx2, merit, runs, minima) };
             return;
         }
         for run in runs {
@@ -1284,7 +1286,13 @@ impl Grid<'_> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn minima_avx2(&self, merit: &[[f32; 4]], runs: &[Run], minima: &mut Vec<(usize, usize, usize, u8)>) {
+    fn minima_avx2(
+        &self,
+        _avx2: Avx2,
+        merit: &[[f32; 4]],
+        runs: &[Run],
+        minima: &mut Vec<(usize, usize, usize, u8)>,
+    ) {
         let hi = self.rows.len() - 1;
         for &Run { j, offset, cols, first, len } in runs {
             // Rows whose neighbours above and below are whole rows: not the pole's, not the last.
@@ -1491,10 +1499,10 @@ mod tests {
                 }
             }
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if let Some(token) = Avx2::detect() {
                 let mut avx2 = Scratch::default();
-                // SAFETY: the processor has AVX2, checked just above.
-                unsafe { cone.sample_cells_avx2(&mut avx2) };
+                // SAFETY: an `Avx2` exists only where the processor has AVX2.
+                unsafe { cone.sample_cells_avx2(token, &mut avx2) };
                 assert_eq!(scratch.runs, avx2.runs, "case {case}: the cells sampled, portable then AVX2");
                 for (j, k, index) in run_cells(&scratch.runs) {
                     let (a, b) = (scratch.merit[index], avx2.merit[index]);
@@ -1516,9 +1524,9 @@ mod tests {
     #[test]
     fn avx2_merits_are_the_portable_ones_where_the_final_chord_degenerates() {
         use crate::model::{Pose, Problem, Vehicle};
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        let Some(token) = Avx2::detect() else {
             return;
-        }
+        };
         let tables = Tables::new(&SeedOptions::default());
         let vehicle = Vehicle::from_performance(12.0, 1.6, 9.81).unwrap();
         let v1 = Vector3::x();
@@ -1534,8 +1542,8 @@ mod tests {
             let mut scratch = Scratch::default();
             cone.sample_cells_portable(&mut scratch);
             let portable = scratch.merit.clone();
-            // SAFETY: the processor has AVX2, checked above.
-            unsafe { cone.sample_cells_avx2(&mut scratch) };
+            // SAFETY: an `Avx2` exists only where the processor has AVX2.
+            unsafe { cone.sample_cells_avx2(token, &mut scratch) };
             for (j, k, index) in run_cells(&scratch.runs) {
                 let row = &tables.rows[j];
                 let x = frame.b1.v * row.ct + cone.normal(k) * row.st;
@@ -1557,9 +1565,9 @@ mod tests {
     #[test]
     fn avx2_cell_bounds_sample_the_cells_of_the_portable_ones() {
         use crate::model::{Pose, Problem, Vehicle};
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        let Some(token) = Avx2::detect() else {
             return;
-        }
+        };
         let mut next = crate::solver::uniform(0x2545_f491_4f6c_dd1d);
         let tables = Tables::new(&SeedOptions::default());
         let (mut sampled, mut searches, mut minima) = (0, 0, 0);
@@ -1579,8 +1587,8 @@ mod tests {
                 let Some(cone) = Cone::new(frame, chart, &tables) else { continue };
                 let (mut portable, mut avx2) = (Scratch::default(), Scratch::default());
                 cone.sample_cells_portable(&mut portable);
-                // SAFETY: the processor has AVX2, checked above.
-                unsafe { cone.sample_cells_avx2(&mut avx2) };
+                // SAFETY: an `Avx2` exists only where the processor has AVX2.
+                unsafe { cone.sample_cells_avx2(token, &mut avx2) };
                 assert_eq!(portable.runs, avx2.runs, "case {case}, {chart:?}: portable, then AVX2");
                 let in_runs = run_cells(&portable.runs);
                 assert!(
@@ -1602,8 +1610,8 @@ mod tests {
                         scalar.push((j, k, index, bits));
                     }
                 }
-                // SAFETY: the processor has AVX2, checked above.
-                unsafe { cone.grid.minima_avx2(&avx2.merit, &avx2.runs, &mut paired) };
+                // SAFETY: an `Avx2` exists only where the processor has AVX2.
+                unsafe { cone.grid.minima_avx2(token, &avx2.merit, &avx2.runs, &mut paired) };
                 assert_eq!(scalar, paired, "case {case}, {chart:?}: local minima one by one, then in pairs");
                 minima += scalar.len();
                 for &(j, k, index) in &in_runs {
