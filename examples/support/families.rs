@@ -15,7 +15,9 @@ use std::f64::consts::TAU;
 
 use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use nalgebra::Vector3;
-use serde_json::Value;
+
+#[path = "../../tests/integration/reference.rs"]
+mod reference;
 
 /// Every family, in the order the stress test reports them.
 pub const FAMILIES: [&str; 13] = [
@@ -74,29 +76,9 @@ pub fn figure4() -> Problem {
     Problem::new(start, goal, vehicle).expect("valid problem")
 }
 
-fn vec3(v: &Value) -> Vector3<f64> {
-    Vector3::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap(), v[2].as_f64().unwrap())
-}
-
 /// The reference fixture's configurations (`tests/fixtures/reference_cases.json`), in its order.
 pub fn fixture() -> Vec<Problem> {
-    let doc: Value = serde_json::from_str(include_str!("../../tests/fixtures/reference_cases.json")).unwrap();
-    doc["cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| {
-            let pose = |p: &Value| Pose::new(vec3(&p["position"]), vec3(&p["direction"])).unwrap();
-            let v = &c["vehicle"];
-            let vehicle = Vehicle::from_performance(
-                v["airspeed"].as_f64().unwrap(),
-                v["max_load_factor"].as_f64().unwrap(),
-                v["gravity"].as_f64().unwrap_or(STANDARD_GRAVITY),
-            )
-            .unwrap();
-            Problem::new(pose(&c["start"]), pose(&c["goal"]), vehicle).unwrap()
-        })
-        .collect()
+    reference::reference_cases().into_iter().map(|case| case.problem).collect()
 }
 
 /// One case of `family`, or `None` for an unknown family.

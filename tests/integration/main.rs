@@ -12,6 +12,7 @@ mod http_ops;
 mod http_plan;
 mod http_socket;
 mod readme;
+mod reference;
 mod solver_degenerate;
 mod solver_dubins;
 mod solver_properties;
