@@ -4,8 +4,8 @@ use csc3d::model::{Pose, Problem, STANDARD_GRAVITY, Vehicle};
 use nalgebra::Vector3;
 use serde_json::Value;
 
-use crate::reference::vec3;
 pub use crate::reference::reference_cases;
+use crate::reference::vec3;
 
 /// A response, read whole.
 pub struct Reply {
