@@ -55,12 +55,15 @@ NEAR_COLLINEAR = {
     "vehicle": {"horizontal_turn_radius": 38.55727965852146, "vertical_turn_radius": 60.51589210102087},
 }
 # A request timeout well below that plan's solver time: the solver looks at the deadline between
-# the seeding's charts and every few seeds, so some of the plan runs past any timeout.
-SHORT_TIMEOUT = "0.0001"
+# the seeding's charts and every few seeds, so some of the plan runs past any timeout. The plan
+# now takes 0.15 to 0.3 ms of CPU (0.35 ms when the timeout was set to 0.1 ms), so 0.1 ms was no
+# longer well below it: a CI run measured 0.10 ms with it against 0.15 ms to completion.
+SHORT_TIMEOUT = "0.00005"
 # Requests per batch of a CPU measurement, and batches: the kernel counts a process's CPU time in
-# 10 ms ticks, so 200 requests of 0.3 ms read in steps of 0.05 ms, a sixth of the plan; 400 in
-# steps of 0.025 ms. A single batch also varied by half with the machine's load.
-CPU_REQUESTS = 400
+# 10 ms ticks, so 200 requests of 0.3 ms read in steps of 0.05 ms, a sixth of the plan; 1000 in
+# steps of 0.01 ms. A single batch also varied by half with the machine's load (batches of 400
+# read -0.03 to 0.35 ms on one run).
+CPU_REQUESTS = 1000
 CPU_BATCHES = 5
 
 # The costliest request the default limits allow: 100 waypoints, every direction free.
@@ -120,6 +123,20 @@ class Server:
     def cpu_seconds(self) -> float:
         fields = open(f"/proc/{self.process.pid}/stat").read().rsplit(")", 1)[1].split()
         return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def compute_cpu_seconds(self) -> float:
+        """CPU time of the compute pool's threads (named `csc3d-compute-N`), where plans run."""
+        ticks = 0
+        for tid in os.listdir(f"/proc/{self.process.pid}/task"):
+            try:
+                stat = open(f"/proc/{self.process.pid}/task/{tid}/stat").read()
+            except OSError:
+                continue
+            name = stat[stat.index("(") + 1 : stat.rindex(")")]
+            if name.startswith("csc3d-compute"):
+                fields = stat.rsplit(")", 1)[1].split()
+                ticks += int(fields[11]) + int(fields[12])
+        return ticks / os.sysconf("SC_CLK_TCK")
 
     def peak_rss_mb(self) -> float:
         for line in open(f"/proc/{self.process.pid}/status"):
@@ -409,19 +426,21 @@ def flood(binary: str) -> None:
         check(len(ok) == len(plans), f"the paper's example meanwhile: {len(ok)}/{len(plans)} answered 200, p99 {p99(ok):.1f} ms")
     finally:
         server.stop()
-    # A 0.1 ms timeout: the expensive plan is a 503 and its work stops. CPU time per request, less
-    # that of a request refused before any solving (the HTTP and validation overhead), with the
+    # A short timeout: the expensive plan is a 503 and its work stops. The CPU time of the compute
+    # pool's threads per request, less that of a request refused before any solving, with the
     # timeout against without. The two servers run side by side and are measured in alternating
     # batches, and each figure is the median of its batches, so that a slow spell of the machine
-    # weighs on both alike.
+    # weighs on both alike. The whole process's CPU time, which this used to read, also holds the
+    # HTTP side's, and on a noisy machine it varied by 0.2 ms a request from batch to batch, as
+    # much as the plan itself; the compute threads' varied by 0.03 ms.
     too_close = dict(NEAR_COLLINEAR, goal={"position": [100, 0, 0], "direction": [1, 0, 0]})
     servers = {timeout: Server(binary, "--request-timeout", timeout) for timeout in ["10", SHORT_TIMEOUT]}
     try:
 
         def cpu_ms(server: Server, body: Any) -> tuple[list[int], float]:
-            before = server.cpu_seconds()
+            before = server.compute_cpu_seconds()
             statuses = [timed(server, body)[0] for _ in range(CPU_REQUESTS)]
-            return statuses, (server.cpu_seconds() - before) / len(statuses) * 1000
+            return statuses, (server.compute_cpu_seconds() - before) / len(statuses) * 1000
 
         batches: dict[str, list[float]] = {timeout: [] for timeout in servers}
         statuses: dict[str, list[int]] = {timeout: [] for timeout in servers}
@@ -449,7 +468,7 @@ def flood(binary: str) -> None:
     full, short = statistics.median(batches["10"]), statistics.median(batches[SHORT_TIMEOUT])
     check(
         short < 0.6 * full,
-        f"solver CPU per near-collinear request (less the overhead of a refused one; median of {CPU_BATCHES} "
+        f"compute-pool CPU per near-collinear request (less that of a refused one; median of {CPU_BATCHES} "
         f"batches of {CPU_REQUESTS}): {full:.2f} ms to completion, {short:.2f} ms with the "
         f"{float(SHORT_TIMEOUT) * 1000:g} ms timeout (the solve stops at its deadline); batches "
         f"{', '.join(f'{x:.2f}' for x in batches['10'])} and {', '.join(f'{x:.2f}' for x in batches[SHORT_TIMEOUT])}",
