@@ -12,8 +12,8 @@ Scenarios, each printing its figures and failing with what it measured:
                 routes under load: /readyz is 503 within 100 ms (with a drain delay), every request
                 sent completes, exit 0 within delay + grace + 1 s (delay 1 s, then the default 0)
   flood         32 connections flood the most expensive valid requests: /healthz p99 < 50 ms and
-                the paper's example is still answered; with a 0.1 ms timeout an expensive plan is a
-                503 problem and its CPU work stops (CPU time measured)
+                the paper's example is still answered; with a 0.05 ms timeout an expensive plan is
+                a 503 problem and its CPU work stops (the compute pool's CPU time measured)
   amplification a 1 MB unknown key is a 422 of at most 16 KB
 
 Standard library only.
