@@ -281,10 +281,10 @@ impl Root {
 }
 
 /// Polishes `p` with Levenberg-Marquardt; `None` if it does not converge within [`MAX_ITERATIONS`],
-/// if it stalls ([`STALL_WINDOW`]), or as soon as `abandon` holds for an accepted iterate that has
-/// not converged or for the point a step aims at (before the step's trials are evaluated, and
-/// before its acceleration): used to stop a seed that has entered, or is about to enter, the basin
-/// of a root already found. The unknowns where `free` is false are held at their seed values
+/// if it stalls ([`STALL_WINDOW`]), or as soon as `abandon` holds for `p` itself (before anything
+/// is evaluated), for an accepted iterate that has not converged, or for the point a step aims at
+/// (before the step's trials are evaluated, and before its acceleration): used to stop a seed that
+/// starts in, has entered, or is about to enter the basin of a root already found. The unknowns where `free` is false are held at their seed values
 /// (used to keep both arcs in one chosen plane).
 ///
 /// The damping matters at the seeds' degenerate points: at `a = 0` (or a full loop) the plane
@@ -351,6 +351,10 @@ fn polish(
     mut abandon: impl FnMut(&Params) -> bool,
 ) -> Option<Root> {
     let jacobian = |e: &Evaluation| e.jacobian_of(frame, free);
+    // A seed that starts in a found root's basin is not polished at all.
+    if abandon(&p) {
+        return None;
+    }
     let first = Evaluation::new(frame, &p, trig);
     let mut res = first.residual;
     if frame.converged(&res) {

@@ -480,13 +480,9 @@ fn search(
             }
             polish_unless(frame, p, [true, false, true, false, true], near_collinear, |_| false)
         });
-        let heading_for_found = |p: &Params| found.iter().any(|q| same_root(p, q, options.basin));
-        // A seed already in a found root's basin is not polished at all.
-        let polished = if heading_for_found(&seed.p) {
-            None
-        } else {
-            polish_unless(frame, seed.p, [true; 5], near_collinear, heading_for_found)
-        };
+        let polished = polish_unless(frame, seed.p, [true; 5], near_collinear, |p| {
+            found.iter().any(|q| same_root(p, q, options.basin))
+        });
         if let Some(root) = &polished {
             found.push(root.p);
         }
