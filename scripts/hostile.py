@@ -120,10 +120,6 @@ class Server:
     def get(self, path: str) -> tuple[int, bytes]:
         return self.request("GET", path, timeout=5)
 
-    def cpu_seconds(self) -> float:
-        fields = open(f"/proc/{self.process.pid}/stat").read().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
     def compute_cpu_seconds(self) -> float:
         """CPU time of the compute pool's threads (named `csc3d-compute-N`), where plans run."""
         ticks = 0
