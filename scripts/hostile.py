@@ -44,7 +44,7 @@ FIGURE4 = {
 # nearcoll case 480 of `seeding_stress` (seed 42), the slowest plan of its 500-case runs and
 # within a tenth of the slowest of the 5 000 configurations it draws from its costliest families
 # (nearcoll, nearcoll5, uturn, uturn2, vplane; 1 000 each: nearcoll case 565). About 0.3-0.4 ms
-# of CPU per request (0.6 ms before session 8), 40x the paper's example in the solver's
+# of CPU per request (0.6 ms before the seeding ran in AVX2), 40x the paper's example in the solver's
 # instructions.
 NEAR_COLLINEAR = {
     "start": {"position": [0, 0, 0], "direction": [-0.8114296956672175, 0.58168578844542, -0.05677580919755219]},

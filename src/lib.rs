@@ -12,6 +12,9 @@
 //!   and CSV, from domain tracks. Pure.
 //! - [`compute`]: the pool of compute threads that handlers hand heavy work to, with admission
 //!   control and cancellation.
+//! - [`lifecycle`]: readiness and the requests in flight, shared by the server and the handlers.
+//! - [`problem`]: the RFC 9457 problem document, and the problems the connection layer answers
+//!   itself.
 //! - [`server`]: the accept loop: connection cap, header size and time limits, readiness and a
 //!   shutdown bounded by its grace period.
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
@@ -26,9 +29,11 @@ pub mod api;
 pub mod compute;
 pub mod deadline;
 pub mod export;
+pub mod lifecycle;
 pub mod mission;
 pub mod model;
 pub mod openapi;
 pub mod path;
+pub mod problem;
 pub mod server;
 pub mod solver;

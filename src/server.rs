@@ -20,13 +20,12 @@ use std::future::Future;
 use std::io::IoSlice;
 use std::pin::Pin;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::task::{Context, Poll, ready};
 use std::time::Duration;
 
 use axum::Router;
 
-use crate::api::error::ApiError;
 use hyper::server::conn::http1;
 use hyper_util::rt::{TokioIo, TokioTimer};
 use hyper_util::service::TowerToHyperService;
@@ -34,6 +33,9 @@ use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{Semaphore, watch};
 use tokio::task::JoinSet;
+
+pub use crate::lifecycle::{InFlight, Lifecycle};
+use crate::problem;
 
 /// Default time a request head may take to arrive, and that an idle keep-alive connection stays open.
 pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(10);
@@ -76,52 +78,6 @@ impl Default for ServerConfig {
             shutdown_delay: Duration::ZERO,
             shutdown_grace: DEFAULT_SHUTDOWN_GRACE,
         }
-    }
-}
-
-/// What the server and the handlers share about the process's state: readiness and the
-/// requests in flight.
-#[derive(Debug)]
-pub struct Lifecycle {
-    ready: AtomicBool,
-    in_flight: AtomicUsize,
-}
-
-impl Default for Lifecycle {
-    fn default() -> Self {
-        Self { ready: AtomicBool::new(true), in_flight: AtomicUsize::new(0) }
-    }
-}
-
-impl Lifecycle {
-    /// False from the moment shutdown starts.
-    pub fn ready(&self) -> bool {
-        self.ready.load(Ordering::Relaxed)
-    }
-
-    /// Requests being handled now.
-    pub fn in_flight(&self) -> usize {
-        self.in_flight.load(Ordering::Relaxed)
-    }
-
-    /// Marks one request as started until the guard is dropped.
-    pub fn request(self: &Arc<Self>) -> InFlight {
-        self.in_flight.fetch_add(1, Ordering::Relaxed);
-        InFlight(Arc::clone(self))
-    }
-
-    fn stop_being_ready(&self) {
-        self.ready.store(false, Ordering::Relaxed);
-    }
-}
-
-/// One request in flight; counted until dropped.
-#[derive(Debug)]
-pub struct InFlight(Arc<Lifecycle>);
-
-impl Drop for InFlight {
-    fn drop(&mut self) {
-        self.0.in_flight.fetch_sub(1, Ordering::Relaxed);
     }
 }
 
@@ -286,17 +242,16 @@ fn problem_for_bare_head(head: &[u8]) -> Option<Vec<u8>> {
     let bare = text.ends_with("\r\n\r\n")
         && lower.contains("\r\ncontent-length: 0\r\n")
         && !lower.contains("\r\ncontent-type:");
-    if !bare || !ApiError::is_head_rejection(status) {
+    if !bare {
         return None;
     }
-    let body =
-        serde_json::to_string(&ApiError::HeadRejected(status).problem()).expect("a problem serialises");
+    let body = serde_json::to_string(&problem::head_rejection(status)?).expect("a problem serialises");
     let reason = text.lines().next()?.get(13..).unwrap_or("");
     Some(
         format!(
             "HTTP/1.1 {} {reason}\r\nconnection: close\r\ncontent-type: {}\r\ncontent-length: {}\r\n\r\n{body}",
             status.as_u16(),
-            crate::api::error::PROBLEM_JSON,
+            problem::PROBLEM_JSON,
             body.len()
         )
         .into_bytes(),

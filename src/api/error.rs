@@ -7,8 +7,7 @@ use axum::response::{IntoResponse, Response};
 
 use super::dto::{FieldError, ProblemDetails};
 
-/// Media type of every error body.
-pub const PROBLEM_JSON: &str = "application/problem+json";
+pub use crate::problem::PROBLEM_JSON;
 
 /// `Retry-After` of a 503 for an overloaded compute pool, seconds.
 pub const RETRY_AFTER_SECONDS: u32 = 1;
@@ -69,9 +68,6 @@ pub enum ApiError {
         /// Whether both of the leg's directions were given (then no choice could have helped).
         given: bool,
     },
-    /// A request head the HTTP parser itself refused before any request existed: 400 (not HTTP),
-    /// 414 (URI too long) or 431 (head over the limit); written by `crate::server`.
-    HeadRejected(StatusCode),
     /// Anything else with this status, such as a framework rejection (the generic problem for it).
     Status(StatusCode),
     /// A bug (500); the cause has been logged, the body reveals nothing.
@@ -79,11 +75,6 @@ pub enum ApiError {
 }
 
 impl ApiError {
-    /// Whether the HTTP parser answers `status` on its own, with no body ([`Self::HeadRejected`]).
-    pub fn is_head_rejection(status: StatusCode) -> bool {
-        matches!(status.as_u16(), 400 | 414 | 431)
-    }
-
     /// A single-field validation error.
     pub fn field(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
         Self::Invalid(vec![FieldError { pointer: pointer.into(), detail: detail.into() }])
@@ -102,7 +93,7 @@ impl ApiError {
             Self::NotFound(_) => StatusCode::NOT_FOUND,
             Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
             Self::Timeout | Self::Overloaded | Self::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
-            Self::Status(s) | Self::HeadRejected(s) => *s,
+            Self::Status(s) => *s,
             Self::Internal => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -229,27 +220,6 @@ impl ApiError {
                     .to_vec();
                 ("no-path", "A leg has no path", detail, errors)
             }
-            Self::HeadRejected(status) => match status.as_u16() {
-                414 => (
-                    "uri-too-long",
-                    "The request line is too long",
-                    "the request's URI is over the limit".to_owned(),
-                    vec![],
-                ),
-                431 => (
-                    "header-too-large",
-                    "The request head is too large",
-                    "the request line and headers are over the limit (--max-header-bytes) or too many"
-                        .to_owned(),
-                    vec![],
-                ),
-                _ => (
-                    "malformed-request",
-                    "The request is not HTTP",
-                    "the request line or a header could not be parsed".to_owned(),
-                    vec![],
-                ),
-            },
             Self::Status(status) => {
                 let title = status.canonical_reason().unwrap_or("Error");
                 ("http-error", title, format!("HTTP {}", status.as_u16()), vec![])

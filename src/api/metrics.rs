@@ -19,7 +19,7 @@ use prometheus_client::metrics::gauge::Gauge;
 use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
 use prometheus_client::registry::{Registry, Unit};
 
-use crate::server::Lifecycle;
+use crate::lifecycle::Lifecycle;
 use crate::solver::{Candidate, NoSolution, Plan};
 
 /// The content type Prometheus asks for and gets.

@@ -1,9 +1,10 @@
 //! Domain result -> response DTO.
 
 use super::dto::{
-    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, LegDto, PlanResponse, RootDto,
+    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, FieldError, LegDto, PlanResponse, RootDto,
     RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
 };
+use super::error::ApiError;
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
@@ -249,4 +250,41 @@ pub fn table_response(table: &Table, vehicle: &Vehicle) -> TableResponse {
             .collect(),
         turn_radius: turn_radius(vehicle),
     }
+}
+
+/// `Ok` when `total` samples (over paths of `length` metres in all, in `pieces` sampled pieces)
+/// are within `limit`; otherwise the 422 naming the smallest step that fits. A saturated count is
+/// over any limit, even one set to `usize::MAX` by a library user.
+pub(super) fn check_samples(
+    step: f64,
+    total: usize,
+    limit: usize,
+    length: f64,
+    pieces: usize,
+) -> Result<(), ApiError> {
+    if total <= limit && total < usize::MAX {
+        return Ok(());
+    }
+    // sample_count(l, step) <= l / step + 2 for each piece, so this step always fits.
+    let budget = limit.saturating_sub(2 * pieces).max(1) as f64;
+    let smallest = length / budget;
+    Err(ApiError::TooManySamples(FieldError {
+        pointer: "/sample_step".into(),
+        detail: format!(
+            "sample_step {step} m would give {total} samples, more than the limit of {limit}; use sample_step >= \
+             {smallest:.6} m"
+        ),
+    }))
+}
+
+/// Refuses a `sample_step` that would put more than `limit` samples in the response.
+pub(super) fn check_sample_count(
+    plan: &crate::solver::Plan,
+    step: f64,
+    limit: usize,
+) -> Result<(), ApiError> {
+    let lengths: Vec<f64> = plan.candidates.iter().filter_map(|c| c.path().map(|p| p.length)).collect();
+    let total: usize =
+        lengths.iter().map(|&l| crate::path::sample_count(l, step)).fold(0, usize::saturating_add);
+    check_samples(step, total, limit, lengths.iter().sum(), lengths.len())
 }

@@ -11,6 +11,7 @@ mod http_missions;
 mod http_ops;
 mod http_plan;
 mod http_socket;
+mod layout;
 mod readme;
 mod reference;
 mod solver_degenerate;

@@ -1,4 +1,5 @@
-//! Wire types of the HTTP API (../shared/docs/API.md), with their OpenAPI schemas.
+//! Wire types of the HTTP API (docs/api.md), with their OpenAPI schemas; those of the missions are
+//! in [`missions`].
 //!
 //! Request DTOs only describe JSON; they become domain types in [`super::validate`]. Response DTOs
 //! are built from the solver's domain result and carry nothing the solver did not compute.
@@ -7,6 +8,12 @@
 // lint cannot be allowed on the derive's generated impl alone).
 #![allow(clippy::approx_constant)]
 
+mod missions;
+
+pub use crate::problem::{FieldError, ProblemDetails};
+pub use missions::{
+    LegDto, RouteRequest, RouteResponse, RouteSampleDto, TableRequest, TableResponse, WaypointDto,
+};
 use serde::{Deserialize, Serialize};
 use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, Type};
 use utoipa::openapi::{RefOr, schema::SchemaType};
@@ -540,176 +547,6 @@ pub struct Health {
     /// Always `ok`.
     #[schema(example = "ok")]
     pub status: String,
-}
-
-/// One offending field of a request.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
-pub struct FieldError {
-    /// JSON Pointer (RFC 6901) into the request; empty for the whole body.
-    #[schema(example = "/goal/position")]
-    pub pointer: String,
-    /// What is wrong and what is allowed.
-    pub detail: String,
-}
-
-/// An RFC 9457 problem details body (`application/problem+json`).
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct ProblemDetails {
-    /// URI reference identifying the problem type, such as `/problems/infeasible-distance`.
-    #[serde(rename = "type")]
-    #[schema(example = "/problems/infeasible-distance")]
-    pub problem_type: String,
-    /// Short summary of the problem type.
-    #[schema(example = "Start and goal are too close")]
-    pub title: String,
-    /// HTTP status code.
-    #[schema(example = 422)]
-    pub status: u16,
-    /// What went wrong with this request.
-    #[schema(example = "distance 300.000 m must exceed 4*r_v = 458.240 m")]
-    pub detail: String,
-    /// The offending fields, for request validation problems.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub errors: Vec<FieldError>,
-}
-
-/// A waypoint of a route: a position, and optionally the flight direction through it.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(as = Waypoint)]
-pub struct WaypointDto {
-    /// Position in metres; every coordinate within +-1e9 m.
-    pub position: Vec3,
-    /// Flight direction through the waypoint (any finite vector with norm at least 1e-9; it is
-    /// normalised). Leave it out to let the service choose the direction that makes the route
-    /// shortest.
-    #[serde(default)]
-    pub direction: Option<Vec3>,
-}
-
-/// A route request: waypoints in the order they are flown, the vehicle, optional sampling.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({
-    "waypoints": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [600, 300, 50]},
-        {"position": [1200, -200, 100]},
-        {"position": [1800, 400, 120], "direction": [0, 1, 0]}
-    ],
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
-}))]
-pub struct RouteRequest {
-    /// At least 2 waypoints and at most the service's `--max-waypoints` (default 100); consecutive
-    /// ones more than `4 r_v` apart.
-    pub waypoints: Vec<WaypointDto>,
-    /// The vehicle.
-    pub vehicle: VehicleDto,
-    /// If given (metres, > 0), the response carries `samples` along the whole route. The number of
-    /// samples is capped (the service's `--max-samples`, default 20000).
-    #[serde(default)]
-    #[schema(exclusive_minimum = 0.0, example = 25.0)]
-    pub sample_step: Option<f64>,
-    /// If given, every leg flies the shortest candidate within the limits, and free directions
-    /// are chosen within them.
-    #[serde(default)]
-    pub climb_angle_limits: Option<ClimbLimitsDto>,
-    /// As for `/v1/plan`: the WGS-84 origin of the local frame.
-    #[serde(default)]
-    pub origin: Option<OriginDto>,
-    /// As for `/v1/plan`: metres a line between consecutive points may stray from an arc. Default 5.
-    #[serde(default)]
-    #[schema(exclusive_minimum = 0.0, example = 5.0)]
-    pub chord_tolerance: Option<f64>,
-}
-
-/// One leg of a route: the optimal candidate of `/v1/plan` from waypoint `from` to `to`.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-#[schema(as = Leg)]
-pub struct LegDto {
-    /// Index of the leg's first waypoint.
-    pub from: usize,
-    /// Index of its last waypoint, `from + 1`.
-    pub to: usize,
-    /// Which candidate type the leg flies.
-    pub optimal: CandidateId,
-    /// The leg's length, metres.
-    pub length: f64,
-    /// The leg's path, with the same fields and verified geometry as a found `/v1/plan` candidate
-    /// (no `samples`: the route's samples cover every leg).
-    pub candidate: CandidateDto,
-}
-
-/// A point of a sampled route.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-#[schema(as = RouteSample)]
-pub struct RouteSampleDto {
-    /// Distance flown from the route's first waypoint, metres.
-    pub s: f64,
-    /// Only with a known airspeed: time from the first waypoint, seconds.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub t: Option<f64>,
-    /// Index of the leg the point is on (a waypoint starts the leg after it).
-    pub leg: usize,
-    /// Position, metres.
-    pub position: Vec3,
-    /// Unit flight direction.
-    pub direction: Vec3,
-    /// Climb angle of the direction, radians.
-    pub climb_angle: f64,
-    /// Only with an `origin`: `[latitude, longitude, altitude]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<Vec<f64>>, min_items = 3, max_items = 3)]
-    pub geodetic: Option<[f64; 3]>,
-}
-
-/// The shortest route found through the waypoints.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct RouteResponse {
-    /// Total length, metres: the legs' lengths added up.
-    pub length: f64,
-    /// One unit direction per waypoint: the one given, or the one chosen.
-    pub directions: Vec<Vec3>,
-    /// One per consecutive pair of waypoints, in order.
-    pub legs: Vec<LegDto>,
-    /// The vehicle's minimum turn radii.
-    pub turn_radius: TurnRadiusDto,
-    /// Only with `sample_step`: points every `sample_step` metres along each leg, from the first
-    /// waypoint (`s = 0`) to exactly the last; every waypoint is a sample.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub samples: Option<Vec<RouteSampleDto>>,
-}
-
-/// A table request: poses, and the vehicle.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({
-    "poses": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [800, 0, 0], "direction": [0, 1, 0]},
-        {"position": [0, 900, 100], "direction": [-1, 0, 0]}
-    ],
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
-}))]
-pub struct TableRequest {
-    /// At least one pose; `n x n` must not exceed the service's `--max-table-cells` (default
-    /// 10000, so 100 poses).
-    pub poses: Vec<PoseDto>,
-    /// The vehicle.
-    pub vehicle: VehicleDto,
-}
-
-/// Optimal lengths between every ordered pair of poses.
-#[derive(Debug, Clone, Serialize, ToSchema)]
-pub struct TableResponse {
-    /// `lengths[i][j]`: the optimal length `/v1/plan` gives from pose `i` to pose `j`, metres;
-    /// null on the diagonal, for pairs no farther apart than `4 r_v` (or farther than `1e7 r_v`),
-    /// and where no candidate type exists.
-    pub lengths: Vec<Vec<Option<f64>>>,
-    /// `optimal[i][j]`: the type of that path; null exactly where `lengths[i][j]` is.
-    pub optimal: Vec<Vec<Option<CandidateId>>>,
-    /// The vehicle's minimum turn radii.
-    pub turn_radius: TurnRadiusDto,
 }
 
 /// `?format=`: how a plan or route is written.

@@ -1,0 +1,80 @@
+//! `POST /v1/plan`: the four candidates between two poses and the optimal one, as JSON or an
+//! export.
+
+use std::sync::Arc;
+
+use axum::extract::{RawQuery, State};
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+
+use super::dto::{self, PlanRequest, ProblemDetails};
+use super::error::ApiError;
+use super::extract::JsonBody;
+use super::metrics::Metrics;
+use super::validate::PlanInput;
+use super::{AppState, Lane, Limits, formats, response};
+use crate::deadline::Deadline;
+use crate::export::Format;
+
+/// Plan the four CSC candidates and the optimal one.
+#[utoipa::path(
+    post,
+    path = "/v1/plan",
+    tag = "planning",
+    params(("format" = Option<dto::FormatParam>, Query, description = "The response's format: json (the default), or an export: geojson, kml, qgc, wpl (these need `origin`), csv")),
+    request_body(content = PlanRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The four candidates, CSC1..CSC4, and the optimal one; with ?format=, the same as GeoJSON (one LineString per found candidate), KML (one Placemark per path), a QGC plan or WPL file (the optimal path as waypoints), or CSV (one row per point)", content(
+            (dto::PlanOrQgc = "application/json"),
+            (String = "application/geo+json"),
+            (String = "application/vnd.google-earth.kml+xml"),
+            (String = "text/plain"),
+            (String = "text/csv"),
+        )),
+        (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), a missing, unknown or mistyped field, a bad vector, vehicle or sample_step, too many samples, a position coordinate beyond +-1e9 m, or start and goal closer than 4 r_v (type /problems/infeasible-distance) or farther apart than 1e7 r_v", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 503, description = "The request did not complete within the configured timeout (the solve is stopped), or the plan queue is full (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
+    )
+)]
+pub(super) async fn plan(
+    State(state): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
+    JsonBody(req): JsonBody<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let format = formats::format_of(query.as_deref())?;
+    let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
+    let body = state
+        .compute(Lane::Plans, move |deadline| plan_body(&limits, format, req, deadline, &metrics))
+        .await??;
+    Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
+}
+
+/// The body of a `/v1/plan` response in `format`: validation, the solve under `deadline` and the
+/// writer, with no HTTP in between (the handler's whole work, run on the compute pool, and what
+/// `fuzz/` drives).
+pub fn plan_body(
+    limits: &Limits,
+    format: Format,
+    req: PlanRequest,
+    deadline: &Deadline,
+    metrics: &Metrics,
+) -> Result<Vec<u8>, ApiError> {
+    let input = PlanInput::try_from(req)?;
+    let started = std::time::Instant::now();
+    let (plan, roots) = if input.all_roots {
+        let (plan, roots) =
+            crate::solver::plan_with_roots_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?;
+        (plan, Some(roots))
+    } else {
+        (crate::solver::plan_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?, None)
+    };
+    metrics.observe_plan(&plan, started.elapsed());
+    if let Some(step) = input.sample_step {
+        response::check_sample_count(&plan, step, limits.max_samples)?;
+    }
+    match format {
+        // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
+        Format::Json => Ok(response::plan_response(&input, &plan, roots.as_ref()).to_json()),
+        other => formats::plan_export(other, &input, &plan, limits.max_mission_items),
+    }
+}
