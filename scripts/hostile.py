@@ -15,6 +15,13 @@ Scenarios, each printing its figures and failing with what it measured:
                 the paper's example is still answered; with a 0.05 ms timeout an expensive plan is
                 a 503 problem and its CPU work stops (the compute pool's CPU time measured)
   amplification a 1 MB unknown key is a 422 of at most 16 KB
+  early-answers clients that write their whole body before reading (Python's http.client) get
+                the answer sent before the body was read, never a broken pipe: 20 POSTs each of
+                2, 3, 16 and 64 MB (413 on the declared length), 16 MB chunked (413 while
+                reading), 16 MB of text/plain (415), a 64 KB head followed by a body (431); and
+                `Expect: 100-continue` uploads nothing before the 413
+  never-reads   32 clients send bodies of up to 1 GB and never read: each is disconnected within
+                the lingering close's bounds (2 s, 64 MiB), while /healthz p99 stays < 50 ms
 
 Standard library only.
 """
@@ -484,6 +491,160 @@ def amplification(binary: str) -> None:
         server.stop()
 
 
+# The lingering close's default bounds (src/server.rs, `Linger`).
+LINGER_SECONDS = 2.0
+LINGER_BYTES = 64 << 20
+
+
+def early_answers(binary: str) -> None:
+    server = Server(binary)
+    try:
+
+        def post(body: Any, headers: dict[str, str], expected: int, chunked: bool = False) -> str:
+            connection = http.client.HTTPConnection("127.0.0.1", server.port, timeout=30)
+            try:
+                connection.request("POST", "/v1/plan", body=body, headers=headers, encode_chunked=chunked)
+                response = connection.getresponse()
+                document = json.loads(response.read())
+                good = (
+                    response.status == expected
+                    and response.getheader("content-type") == "application/problem+json"
+                    and document.get("status") == expected
+                )
+                return "ok" if good else f"{response.status} {document.get('type')}"
+            except OSError as e:
+                return type(e).__name__
+            finally:
+                connection.close()
+
+        json_type = {"content-type": "application/json"}
+        for megabytes in (2, 3, 16, 64):
+            body = b" " * (megabytes * 1_000_000)
+            outcomes = [post(body, json_type, 413) for _ in range(20)]
+            ok = outcomes.count("ok")
+            others = sorted(set(outcomes) - {"ok"})
+            check(ok == 20, f"{megabytes} MB bodies over a 1 MiB limit: {ok}/20 received the 413 problem document {others}")
+
+        def chunks() -> Any:
+            for _ in range(256):
+                yield b" " * 65536
+
+        outcomes = [post(chunks(), json_type, 413, chunked=True) for _ in range(20)]
+        ok = outcomes.count("ok")
+        check(ok == 20, f"16 MB chunked (413 while reading): {ok}/20 received the problem {sorted(set(outcomes) - {'ok'})}")
+        body = b"x" * 16_000_000
+        outcomes = [post(body, {"content-type": "text/plain"}, 415) for _ in range(20)]
+        ok = outcomes.count("ok")
+        check(ok == 20, f"16 MB of text/plain (415): {ok}/20 received the problem {sorted(set(outcomes) - {'ok'})}")
+
+        received = 0
+        for _ in range(20):
+            with socket.create_connection(("127.0.0.1", server.port), timeout=10) as s:
+                head = b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nX-Big: " + b"a" * 65536 + b"\r\ncontent-length: 4000000\r\n\r\n"
+                try:
+                    s.sendall(head + b" " * 4_000_000)
+                    reply = read_all(s)
+                    received += reply.startswith(b"HTTP/1.1 431") and b"application/problem+json" in reply
+                except OSError:
+                    pass
+        check(received == 20, f"a 64 KB head and a 4 MB body, written whole before reading (431): {received}/20 received the problem")
+
+        with socket.create_connection(("127.0.0.1", server.port), timeout=10) as s:
+            s.sendall(
+                b"POST /v1/plan HTTP/1.1\r\nHost: x\r\ncontent-type: application/json\r\n"
+                b"content-length: 16000000\r\nexpect: 100-continue\r\n\r\n"
+            )
+            started = time.time()
+            reply = read_all(s)
+            elapsed = time.time() - started
+        check(
+            reply.startswith(b"HTTP/1.1 413") and b"100 Continue" not in reply and elapsed < LINGER_SECONDS,
+            f"Expect: 100-continue: {reply[:12]!r}, no 100 Continue, nothing uploaded, closed after {elapsed:.2f} s",
+        )
+    finally:
+        server.stop()
+
+
+def read_all(s: socket.socket) -> bytes:
+    """Everything the server sends until it closes its side."""
+    parts = []
+    while True:
+        part = s.recv(65536)
+        if not part:
+            return b"".join(parts)
+        parts.append(part)
+
+
+# The never-reads senders, run in a process of their own so that the /healthz probes are timed
+# without contending for this interpreter's lock: 32 non-blocking sockets declare a 1 GB body and
+# send it as fast as the server takes it, never reading; for each, the seconds and bytes until
+# the server let go of it (a reset, or a stalled send past 10 s), printed as JSON.
+NEVER_READS_SENDERS = r"""
+import json, selectors, socket, sys, time
+port = int(sys.argv[1])
+head = b"POST /v1/plan HTTP/1.1\r\nHost: x\r\ncontent-type: application/json\r\ncontent-length: 1000000000\r\n\r\n"
+chunk = b" " * 65536
+selector = selectors.DefaultSelector()
+state = {}
+for _ in range(32):
+    s = socket.create_connection(("127.0.0.1", port))
+    s.sendall(head)
+    s.setblocking(False)
+    selector.register(s, selectors.EVENT_WRITE)
+    state[s] = [time.time(), 0, time.time()]
+outcomes = []
+while state:
+    for key, _ in selector.select(timeout=0.5):
+        s = key.fileobj
+        try:
+            state[s][1] += s.send(chunk)
+            state[s][2] = time.time()
+        except BlockingIOError:
+            continue
+        except OSError:
+            started, sent, _ = state.pop(s)
+            outcomes.append((time.time() - started, sent))
+            selector.unregister(s)
+            s.close()
+    for s, (started, sent, last) in list(state.items()):
+        if time.time() - last > 10:
+            outcomes.append((last - started, sent, "stalled"))
+            state.pop(s)
+            selector.unregister(s)
+            s.close()
+print(json.dumps(outcomes))
+"""
+
+
+def never_reads(binary: str) -> None:
+    server = Server(binary)
+    try:
+        senders = subprocess.Popen([sys.executable, "-c", NEVER_READS_SENDERS, str(server.port)], stdout=subprocess.PIPE)
+        latencies, statuses = [], []
+        while senders.poll() is None and len(latencies) < 5000:
+            started = time.perf_counter()
+            status, _ = server.get("/healthz")
+            latencies.append(1000 * (time.perf_counter() - started))
+            statuses.append(status)
+            time.sleep(0.005)
+        outcomes = json.loads(senders.communicate(timeout=60)[0])
+        stalled = [o for o in outcomes if len(o) > 2]
+        slowest = max(o[0] for o in outcomes)
+        most = max(o[1] for o in outcomes)
+        # The bytes bound, plus what the two kernels' socket buffers held.
+        check(
+            len(outcomes) == 32 and not stalled and slowest < LINGER_SECONDS + 1.0 and most < LINGER_BYTES + (16 << 20),
+            f"32 clients that never read: {len(outcomes) - len(stalled)} disconnected ({len(stalled)} left stalled), "
+            f"the last after {slowest:.2f} s, at most {most / 2**20:.1f} MiB sent (bounds {LINGER_SECONDS} s, {LINGER_BYTES >> 20} MiB)",
+        )
+        check(
+            all(s == 200 for s in statuses) and p99(latencies) < 50,
+            f"/healthz meanwhile: {statuses.count(200)}/{len(statuses)} answered, p99 {p99(latencies):.2f} ms (< 50 ms)",
+        )
+    finally:
+        server.stop()
+
+
 SCENARIOS = {
     "stderr-pipe": stderr_pipe,
     "slowloris": slowloris,
@@ -491,6 +652,8 @@ SCENARIOS = {
     "shutdown": shutdown,
     "flood": flood,
     "amplification": amplification,
+    "early-answers": early_answers,
+    "never-reads": never_reads,
 }
 
 

@@ -80,6 +80,14 @@ struct Cli {
     /// Seconds in-flight requests get to finish once accepting stops; then the process exits anyway.
     #[arg(long, env = "SHUTDOWN_GRACE", default_value_t = server::DEFAULT_SHUTDOWN_GRACE.as_secs_f64())]
     shutdown_grace: f64,
+    /// Seconds a connection answered before its request body was read (a 413, 415, 431 or a
+    /// malformed head) is still read from, the bytes discarded, so that a client still sending
+    /// reads the answer instead of a reset; 0 closes at once.
+    #[arg(long, env = "LINGER_TIME", default_value_t = server::DEFAULT_LINGER_TIME.as_secs_f64())]
+    linger_time: f64,
+    /// Most bytes read and discarded by such a lingering close.
+    #[arg(long, env = "LINGER_BYTES", default_value_t = server::DEFAULT_LINGER_BYTES)]
+    linger_bytes: u64,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -183,6 +191,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
         ("--header-timeout", cli.header_timeout, false),
         ("--shutdown-delay", cli.shutdown_delay, true),
         ("--shutdown-grace", cli.shutdown_grace, true),
+        ("--linger-time", cli.linger_time, true),
     ];
     for (flag, value, zero_allowed) in seconds {
         let low_ok = value > 0.0 || (zero_allowed && value == 0.0);
@@ -214,6 +223,9 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
             return Err(format!("{flag} must be {lo}..={hi}, got {value}"));
         }
     }
+    if cli.linger_bytes > MAX_LINGER_BYTES {
+        return Err(format!("--linger-bytes must be 0..={MAX_LINGER_BYTES}, got {}", cli.linger_bytes));
+    }
     let cors_origins = cli
         .cors_origins
         .iter()
@@ -226,6 +238,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
         max_header_bytes: cli.max_header_bytes,
         shutdown_delay: Duration::from_secs_f64(cli.shutdown_delay),
         shutdown_grace: Duration::from_secs_f64(cli.shutdown_grace),
+        linger: server::Linger { time: Duration::from_secs_f64(cli.linger_time), bytes: cli.linger_bytes },
     };
     let app = AppConfig {
         body_limit: cli.body_limit,
@@ -247,6 +260,8 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
 
 /// Largest `--max-connections` accepted at start-up (each needs a file descriptor).
 const MAX_CONNECTIONS_LIMIT: usize = 1_000_000;
+/// Largest `--linger-bytes` accepted at start-up: 16 GiB.
+const MAX_LINGER_BYTES: u64 = 16 << 30;
 /// Largest `--max-header-bytes` accepted at start-up: 16 MiB.
 const MAX_HEADER_BYTES_LIMIT: usize = 16 << 20;
 

@@ -9,6 +9,9 @@
 //!   previous response, so a slow-header client and an idle keep-alive connection are both closed
 //!   then (hyper's header read timeout, which runs while a connection waits for a head);
 //! - a head larger than `max_header_bytes` is a 431 and the connection is closed;
+//! - a connection answered before its request body was read whole (a 413, 415, 431, a malformed
+//!   head) is closed by lingering: its write side shut, what the client still sends read and
+//!   discarded within [`Linger`]'s bounds, so that the client reads the answer;
 //! - on shutdown, [`Lifecycle::ready`] turns false at once (`/readyz` answers 503), new
 //!   connections are still accepted for `shutdown_delay` so that load balancers see the replica
 //!   leave, then accepting stops (the connections already in the kernel's accept queue are still
@@ -51,6 +54,11 @@ const FIRST_REQUEST_GRACE: Duration = Duration::from_millis(500);
 
 /// Default time in-flight requests get to finish after shutdown starts.
 pub const DEFAULT_SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
+/// Default longest lingering close: how long a connection answered before its body was read is
+/// still read from (and the bytes discarded) after the answer, so that the client reads it.
+pub const DEFAULT_LINGER_TIME: Duration = Duration::from_secs(2);
+/// Default most bytes a lingering close reads and discards.
+pub const DEFAULT_LINGER_BYTES: u64 = 64 << 20;
 
 /// How connections are served.
 #[derive(Debug, Clone)]
@@ -67,6 +75,32 @@ pub struct ServerConfig {
     pub shutdown_delay: Duration,
     /// After accepting stops: how long in-flight requests get before the process exits anyway.
     pub shutdown_grace: Duration,
+    /// The bounds of a lingering close ([`Linger`]).
+    pub linger: Linger,
+}
+
+/// A lingering close (RFC 9112, section 9.6): after a response sent before the request's body
+/// was read whole (a 413 on the declared length or while reading, a 415, hyper's own 400 and
+/// 431), the server half-closes its side and reads and discards what the client still sends,
+/// until the client closes, for at most `time` and `bytes`, and only then closes the socket.
+///
+/// Closing at once would leave the unread bytes in the socket, and the kernel answers them with a
+/// reset, which destroys the response before a client that writes its whole body before reading
+/// (Python's `http.client`, `requests`, many ground-station libraries) has read it: it sees a
+/// broken pipe instead of the problem document. The connection keeps its place under the
+/// connection cap while it lingers, and never past the bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Linger {
+    /// Longest time spent reading after the response.
+    pub time: Duration,
+    /// Most bytes read and discarded after the response.
+    pub bytes: u64,
+}
+
+impl Default for Linger {
+    fn default() -> Self {
+        Self { time: DEFAULT_LINGER_TIME, bytes: DEFAULT_LINGER_BYTES }
+    }
 }
 
 impl Default for ServerConfig {
@@ -77,6 +111,7 @@ impl Default for ServerConfig {
             max_header_bytes: DEFAULT_MAX_HEADER_BYTES,
             shutdown_delay: Duration::ZERO,
             shutdown_grace: DEFAULT_SHUTDOWN_GRACE,
+            linger: Linger::default(),
         }
     }
 }
@@ -130,7 +165,15 @@ pub async fn serve(
             },
             () = &mut shutdown => break,
         };
-        spawn_connection(&mut connections, &http, stream, &app, closing_rx.clone(), Some(slot));
+        spawn_connection(
+            &mut connections,
+            &http,
+            stream,
+            &app,
+            config.linger,
+            closing_rx.clone(),
+            Some(slot),
+        );
         // Reap finished connections so that the set does not grow with the process's age.
         while connections.try_join_next().is_some() {}
     }
@@ -138,7 +181,7 @@ pub async fn serve(
     // listener would reset them, and their clients may have sent a request already. (Past the
     // cap: the accept queue is bounded by the listen backlog.)
     while let Ok(Ok((stream, _))) = tokio::time::timeout(Duration::ZERO, listener.accept()).await {
-        spawn_connection(&mut connections, &http, stream, &app, closing_rx.clone(), None);
+        spawn_connection(&mut connections, &http, stream, &app, config.linger, closing_rx.clone(), None);
     }
     drop(listener);
     let _ = closing.send(true);
@@ -167,11 +210,12 @@ fn spawn_connection(
     http: &http1::Builder,
     stream: TcpStream,
     app: &Router,
+    linger: Linger,
     mut closing: watch::Receiver<bool>,
     slot: Option<tokio::sync::OwnedSemaphorePermit>,
 ) {
     let _ = stream.set_nodelay(true);
-    let io = ProblemOnParseError::new(stream);
+    let io = ServedStream::new(stream, linger);
     let heard = Arc::clone(&io.heard);
     let connection = http.serve_connection(TokioIo::new(io), TowerToHyperService::new(app.clone()));
     connections.spawn(async move {
@@ -196,25 +240,68 @@ fn spawn_connection(
     });
 }
 
-/// A connection whose bodiless error responses from hyper itself (a request head it cannot parse
-/// is a 400, one over the size limit a 431, a request line too long a 414: no request exists yet,
-/// so no handler answers them) are given the problem+json body every other error has.
+/// A connection's socket as hyper sees it, with two duties of its own.
 ///
-/// hyper writes such a response as one head with `content-length: 0` and no content type and then
-/// closes the connection; every response of the service's own has a content type. So a write
-/// that is exactly such a head is replaced, whole, by the head and body of the problem.
-struct ProblemOnParseError {
+/// Bodiless error responses from hyper itself (a request head it cannot parse is a 400, one over
+/// the size limit a 431, a request line too long a 414: no request exists yet, so no handler
+/// answers them) are given the problem+json body every other error has. hyper writes such a
+/// response as one head with `content-length: 0` and no content type and then closes the
+/// connection; every response of the service's own has a content type. So a write that is exactly
+/// such a head is replaced, whole, by the head and body of the problem.
+///
+/// And a connection that ends with a client error it closes (`connection: close` in a 4xx head:
+/// the early responses, which the service and the replaced heads mark so) is closed by lingering
+/// ([`Linger`]) instead of at once.
+struct ServedStream {
     stream: TcpStream,
     /// Whether the client has sent anything yet.
     heard: Arc<AtomicBool>,
     /// The replacement being written, how much of it is out, and the length of the write it
     /// stands for (reported once all of it is out).
     replacing: Option<(Vec<u8>, usize, usize)>,
+    linger: Linger,
+    closing: Closing,
 }
 
-impl ProblemOnParseError {
-    fn new(stream: TcpStream) -> Self {
-        Self { stream, heard: Arc::new(AtomicBool::new(false)), replacing: None }
+/// How the socket is to be closed when hyper shuts the connection down.
+enum Closing {
+    /// At once (no early response was sent).
+    AtOnce,
+    /// By lingering, once the write side is shut.
+    Linger,
+    /// Lingering: reading and discarding until the client closes, the deadline passes or `left`
+    /// more bytes have been read.
+    Draining { deadline: Pin<Box<tokio::time::Sleep>>, left: u64 },
+}
+
+/// Bytes a lingering close reads at a time (on the stack: a lingering connection holds no buffer).
+const DRAIN_CHUNK: usize = 16 * 1024;
+
+/// Whether `head` is the head of a client error after which the connection closes.
+fn closes_after_client_error(head: &[u8]) -> bool {
+    if !head.starts_with(b"HTTP/1.1 4") {
+        return false;
+    }
+    let end = head.windows(4).position(|w| w == b"\r\n\r\n").unwrap_or(head.len());
+    head[..end].windows(19).any(|w| w.eq_ignore_ascii_case(b"\r\nconnection: close"))
+}
+
+impl ServedStream {
+    fn new(stream: TcpStream, linger: Linger) -> Self {
+        Self {
+            stream,
+            heard: Arc::new(AtomicBool::new(false)),
+            replacing: None,
+            linger,
+            closing: Closing::AtOnce,
+        }
+    }
+
+    /// Notes an early response about to be written, so that the close lingers.
+    fn note_head(&mut self, head: &[u8]) {
+        if matches!(self.closing, Closing::AtOnce) && closes_after_client_error(head) {
+            self.closing = Closing::Linger;
+        }
     }
 
     /// Writes out the replacement; `Ready(Ok(n))` with the replaced write's length when done.
@@ -258,26 +345,34 @@ fn problem_for_bare_head(head: &[u8]) -> Option<Vec<u8>> {
     )
 }
 
-impl AsyncRead for ProblemOnParseError {
+impl AsyncRead for ServedStream {
     fn poll_read(
         mut self: Pin<&mut Self>,
         cx: &mut Context<'_>,
         buf: &mut ReadBuf<'_>,
     ) -> Poll<std::io::Result<()>> {
-        Pin::new(&mut self.stream).poll_read(cx, buf)
+        let before = buf.filled().len();
+        let read = Pin::new(&mut self.stream).poll_read(cx, buf);
+        if buf.filled().len() > before && !self.heard.load(Ordering::Relaxed) {
+            self.heard.store(true, Ordering::Relaxed);
+        }
+        read
     }
 }
 
-impl AsyncWrite for ProblemOnParseError {
+impl AsyncWrite for ServedStream {
     fn poll_write(
         mut self: Pin<&mut Self>,
         cx: &mut Context<'_>,
         buf: &[u8],
     ) -> Poll<std::io::Result<usize>> {
-        if self.replacing.is_none()
-            && let Some(problem) = problem_for_bare_head(buf)
-        {
-            self.replacing = Some((problem, 0, buf.len()));
+        if self.replacing.is_none() {
+            if let Some(problem) = problem_for_bare_head(buf) {
+                self.note_head(&problem);
+                self.replacing = Some((problem, 0, buf.len()));
+            } else {
+                self.note_head(buf);
+            }
         }
         if self.replacing.is_some() {
             return self.poll_replacing(cx);
@@ -290,9 +385,13 @@ impl AsyncWrite for ProblemOnParseError {
         cx: &mut Context<'_>,
         bufs: &[IoSlice<'_>],
     ) -> Poll<std::io::Result<usize>> {
-        // A bare error head comes as one slice; anything else goes straight through.
+        // A bare error head comes as one slice; anything else goes straight through (a head
+        // first, which is noted).
         if self.replacing.is_some() || (bufs.len() == 1 && problem_for_bare_head(&bufs[0]).is_some()) {
             return self.poll_write(cx, &bufs[0]);
+        }
+        if let Some(head) = bufs.first() {
+            self.note_head(head);
         }
         Pin::new(&mut self.stream).poll_write_vectored(cx, bufs)
     }
@@ -305,8 +404,44 @@ impl AsyncWrite for ProblemOnParseError {
         Pin::new(&mut self.stream).poll_flush(cx)
     }
 
-    fn poll_shutdown(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
-        Pin::new(&mut self.stream).poll_shutdown(cx)
+    /// Shuts the write side; after an early response, then lingers ([`Linger`]) before hyper
+    /// drops the socket.
+    fn poll_shutdown(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        let Self { stream, closing, linger, .. } = self.get_mut();
+        loop {
+            match closing {
+                Closing::AtOnce => return Pin::new(stream).poll_shutdown(cx),
+                Closing::Linger => {
+                    // The FIN goes out after the response; the client reads both.
+                    ready!(Pin::new(&mut *stream).poll_shutdown(cx))?;
+                    let deadline = Box::pin(tokio::time::sleep(linger.time));
+                    *closing = Closing::Draining { deadline, left: linger.bytes };
+                }
+                Closing::Draining { deadline, left } => {
+                    if deadline.as_mut().poll(cx).is_ready() {
+                        return Poll::Ready(Ok(()));
+                    }
+                    // tokio's cooperative budget makes a fast sender yield this task now and then.
+                    let mut chunk = [std::mem::MaybeUninit::<u8>::uninit(); DRAIN_CHUNK];
+                    loop {
+                        let mut buf = ReadBuf::uninit(&mut chunk);
+                        match Pin::new(&mut *stream).poll_read(cx, &mut buf) {
+                            Poll::Pending => return Poll::Pending,
+                            // A reset or an error: nothing is left to protect.
+                            Poll::Ready(Err(_)) => return Poll::Ready(Ok(())),
+                            Poll::Ready(Ok(())) => {
+                                let n = buf.filled().len() as u64;
+                                // End of stream: the client has read the response and closed.
+                                if n == 0 || n >= *left {
+                                    return Poll::Ready(Ok(()));
+                                }
+                                *left -= n;
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -75,6 +75,19 @@ pub enum ApiError {
 }
 
 impl ApiError {
+    /// Whether this answers a request before its body was read whole (the content type, the
+    /// declared length, or the length so far refused): such a response closes the connection, and
+    /// the server lingers so that a client still sending reads it (`crate::server::Linger`).
+    pub fn answers_early(&self) -> bool {
+        matches!(
+            self,
+            Self::DeclaredTooLarge { .. }
+                | Self::PayloadTooLarge(_)
+                | Self::UnsupportedMediaType(_)
+                | Self::Charset(_)
+        )
+    }
+
     /// A single-field validation error.
     pub fn field(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
         Self::Invalid(vec![FieldError { pointer: pointer.into(), detail: detail.into() }])
@@ -278,6 +291,9 @@ impl IntoResponse for ApiError {
             (self.status(), [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))], body)
                 .into_response();
         response.extensions_mut().insert(super::metrics::ProblemKind(kind));
+        if self.answers_early() {
+            response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+        }
         if matches!(self, ApiError::Overloaded | ApiError::ShuttingDown) {
             response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_SECONDS));
         }

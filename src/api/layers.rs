@@ -124,6 +124,9 @@ async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
         parts.extensions.insert(*kind);
     }
     parts.headers.remove(header::CONTENT_LENGTH);
+    if let Some(close) = fresh.headers().get(header::CONNECTION) {
+        parts.headers.insert(header::CONNECTION, close.clone());
+    }
     parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
     Response::from_parts(parts, fresh.into_body())
 }

@@ -180,3 +180,86 @@ async fn the_parsers_own_errors_are_problems_too() {
     stop.send(()).unwrap();
     assert_eq!(server.await.unwrap(), Outcome { abandoned: 0 });
 }
+
+/// A client that writes its whole body before it reads (as Python's `http.client` does) reads the
+/// early 413, 415 and 431, whatever the body's size: the server lingers after those answers
+/// instead of resetting the connection under the unread bytes.
+#[tokio::test]
+async fn a_client_that_writes_its_whole_body_first_reads_the_early_answer() {
+    let (addr, _stop, _task) = serve().await;
+    let body = " ".repeat(8 << 20);
+    let cases = [
+        ("content-type: application/json", String::new(), 413),
+        ("content-type: text/plain", String::new(), 415),
+        ("content-type: application/json", format!("x-big: {}\r\n", "a".repeat(64 << 10)), 431),
+    ];
+    for (content_type, extra, expected) in cases {
+        let head = format!(
+            "POST /v1/plan HTTP/1.1\r\nHost: test\r\n{content_type}\r\n{extra}content-length: {}\r\n\r\n",
+            body.len()
+        );
+        let mut stream = TcpStream::connect(addr).await.unwrap();
+        stream.write_all(head.as_bytes()).await.unwrap();
+        stream
+            .write_all(body.as_bytes())
+            .await
+            .unwrap_or_else(|e| panic!("{expected}: writing the body: {e}"));
+        let mut response = Vec::new();
+        stream
+            .read_to_end(&mut response)
+            .await
+            .unwrap_or_else(|e| panic!("{expected}: reading the answer: {e}"));
+        let text = String::from_utf8_lossy(&response);
+        assert!(text.starts_with(&format!("HTTP/1.1 {expected}")), "expected {expected}, got {text:.200}");
+        assert!(text.contains("application/problem+json"), "{expected} without its problem: {text:.400}");
+    }
+}
+
+/// A client that keeps sending after an early answer and never reads is let go within the
+/// lingering close's bounds: here 0.3 s and 1 MiB.
+#[tokio::test]
+async fn a_client_that_never_reads_is_let_go_within_the_lingering_bounds() {
+    let linger = csc3d::server::Linger { time: Duration::from_millis(300), bytes: 1 << 20 };
+    for (bound, body_bytes) in [("time", 0), ("bytes", 1usize << 30)] {
+        let (addr, _stop, _task) =
+            serve_with(AppConfig::default(), ServerConfig { linger, ..ServerConfig::default() }).await;
+        let mut stream = TcpStream::connect(addr).await.unwrap();
+        let head = "POST /v1/plan HTTP/1.1\r\nHost: test\r\ncontent-type: application/json\r\ncontent-length: 1000000000\r\n\r\n";
+        stream.write_all(head.as_bytes()).await.unwrap();
+        let started = Instant::now();
+        let chunk = vec![b' '; 64 << 10];
+        let mut sent = 0usize;
+        // The time bound: send nothing more and wait; the bytes bound: send until let go.
+        let ended = tokio::time::timeout(Duration::from_secs(10), async {
+            if body_bytes == 0 {
+                // The answer and the server's half-close come at once; then a byte every 20 ms
+                // is read and discarded until the time bound closes the socket (a write fails).
+                let mut answer = Vec::new();
+                stream.read_to_end(&mut answer).await.unwrap();
+                assert!(answer.starts_with(b"HTTP/1.1 413"), "{}", String::from_utf8_lossy(&answer));
+                while stream.write(b" ").await.is_ok() {
+                    tokio::time::sleep(Duration::from_millis(20)).await;
+                }
+            } else {
+                while sent < body_bytes {
+                    match stream.write(&chunk).await {
+                        Ok(n) => sent += n,
+                        Err(_) => break,
+                    }
+                }
+            }
+        })
+        .await;
+        let elapsed = started.elapsed();
+        assert!(ended.is_ok(), "{bound} bound: still connected after 10 s");
+        assert!(elapsed < Duration::from_secs(2), "{bound} bound: let go after {elapsed:?}");
+        if body_bytes > 0 {
+            assert!(sent < (1 << 20) + (32 << 20), "bytes bound: {sent} bytes taken before it let go");
+        } else {
+            assert!(
+                elapsed >= Duration::from_millis(300),
+                "time bound: let go after {elapsed:?}, before the bound"
+            );
+        }
+    }
+}

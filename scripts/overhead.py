@@ -1,0 +1,104 @@
+"""What a plan request costs the server beyond its solve, from the service's own /metrics.
+
+Usage: python3 scripts/overhead.py [BINARY] [RUNS] [REQUESTS]
+       (defaults: target/release/csc3d, 5 runs, 3000 requests a run)
+
+Starts the release server on a free port, then per run sends REQUESTS plans of the paper's
+example one after another over one keep-alive connection, and reads /metrics before and after:
+the mean server-side request duration of /v1/plan (csc3d_http_request_duration_seconds, from
+the request's arrival in the middleware to its response head) and the mean solver time
+(csc3d_solver_plan_duration_seconds). Prints both and their difference, the overhead, for each
+run, and the median over the runs. Standard library only.
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+FIGURE4 = {
+    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
+    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+}
+
+
+def sums(connection: http.client.HTTPConnection) -> dict[str, float]:
+    """The request-duration and solver-time sums and counts of /v1/plan."""
+    connection.request("GET", "/metrics")
+    response = connection.getresponse()
+    text = response.read().decode()
+    wanted = {
+        'csc3d_http_request_duration_seconds_sum{route="/v1/plan"}': "request_sum",
+        'csc3d_http_request_duration_seconds_count{route="/v1/plan"}': "request_count",
+        "csc3d_solver_plan_duration_seconds_sum": "solve_sum",
+        "csc3d_solver_plan_duration_seconds_count": "solve_count",
+    }
+    found = dict.fromkeys(wanted.values(), 0.0)
+    for line in text.splitlines():
+        name, _, value = line.rpartition(" ")
+        if name in wanted:
+            found[wanted[name]] = float(value)
+    return found
+
+
+def run(port: int, requests: int) -> tuple[float, float]:
+    """Mean request and mean solve of `requests` sequential plans, microseconds."""
+    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    body = json.dumps(FIGURE4).encode()
+    headers = {"content-type": "application/json"}
+    before = sums(connection)
+    for _ in range(requests):
+        connection.request("POST", "/v1/plan", body=body, headers=headers)
+        response = connection.getresponse()
+        response.read()
+        if response.status != 200:
+            raise SystemExit(f"/v1/plan answered {response.status}")
+    after = sums(connection)
+    connection.close()
+    delta = {k: after[k] - before[k] for k in after}
+    if delta["request_count"] != requests or delta["solve_count"] != requests:
+        raise SystemExit(f"/metrics counted {delta['request_count']} requests, {delta['solve_count']} solves")
+    return 1e6 * delta["request_sum"] / requests, 1e6 * delta["solve_sum"] / requests
+
+
+def main() -> int:
+    binary = sys.argv[1] if len(sys.argv) > 1 else "target/release/csc3d"
+    runs = int(sys.argv[2]) if len(sys.argv) > 2 else 5
+    requests = int(sys.argv[3]) if len(sys.argv) > 3 else 3000
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ, HOST="127.0.0.1", PORT=str(port), RUST_LOG="warn")
+    server = subprocess.Popen([binary], env=env, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 10
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                if time.time() > deadline:
+                    raise SystemExit("the server did not start")
+                time.sleep(0.05)
+        run(port, 200)  # warm-up
+        overheads = []
+        for i in range(runs):
+            request, solve = run(port, requests)
+            overheads.append(request - solve)
+            print(f"run {i + 1}: request {request:.1f} us, solve {solve:.1f} us, overhead {request - solve:.1f} us", flush=True)
+        print(f"overhead median of {runs} runs: {statistics.median(overheads):.1f} us")
+    finally:
+        server.kill()
+        server.wait()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
