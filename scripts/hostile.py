@@ -13,7 +13,7 @@ Scenarios, each printing its figures and failing with what it measured:
                 sent completes, exit 0 within delay + grace + 1 s (delay 1 s, then the default 0)
   flood         32 connections flood the most expensive valid requests: /healthz p99 < 50 ms and
                 the paper's example is still answered; with a 0.05 ms timeout an expensive plan is
-                a 503 problem and its CPU work stops (the compute pool's CPU time measured)
+                a 503 problem and its CPU work stops (the CPU time of the threads plans run on)
   amplification a 1 MB unknown key is a 422 of at most 16 KB
   early-answers clients that write their whole body before reading (Python's http.client) get
                 the answer sent before the body was read, never a broken pipe: 20 POSTs each of
@@ -127,8 +127,9 @@ class Server:
     def get(self, path: str) -> tuple[int, bytes]:
         return self.request("GET", path, timeout=5)
 
-    def compute_cpu_seconds(self) -> float:
-        """CPU time of the compute pool's threads (named `csc3d-compute-N`), where plans run."""
+    def plan_cpu_seconds(self) -> float:
+        """CPU time of the threads where plans run: the tokio workers (`csc3d-worker`), which
+        answer a plain JSON plan themselves, and the compute pool's (`csc3d-compute-N`)."""
         ticks = 0
         for tid in os.listdir(f"/proc/{self.process.pid}/task"):
             try:
@@ -136,7 +137,7 @@ class Server:
             except OSError:
                 continue
             name = stat[stat.index("(") + 1 : stat.rindex(")")]
-            if name.startswith("csc3d-compute"):
+            if name.startswith(("csc3d-compute", "csc3d-worker")):
                 fields = stat.rsplit(")", 1)[1].split()
                 ticks += int(fields[11]) + int(fields[12])
         return ticks / os.sysconf("SC_CLK_TCK")
@@ -429,9 +430,9 @@ def flood(binary: str) -> None:
         check(len(ok) == len(plans), f"the paper's example meanwhile: {len(ok)}/{len(plans)} answered 200, p99 {p99(ok):.1f} ms")
     finally:
         server.stop()
-    # A short timeout: the expensive plan is a 503 and its work stops. The CPU time of the compute
-    # pool's threads per request, less that of a request refused before any solving, with the
-    # timeout against without. The two servers run side by side and are measured in alternating
+    # A short timeout: the expensive plan is a 503 and its work stops. The CPU time of the threads
+    # where plans run (the workers, the compute pool) per request, less that of a request refused
+    # before any solving, with the timeout against without. The two servers run side by side and are measured in alternating
     # batches, and each figure is the median of its batches, so that a slow spell of the machine
     # weighs on both alike. The whole process's CPU time, which this used to read, also holds the
     # HTTP side's, and on a noisy machine it varied by 0.2 ms a request from batch to batch, as
@@ -441,9 +442,9 @@ def flood(binary: str) -> None:
     try:
 
         def cpu_ms(server: Server, body: Any) -> tuple[list[int], float]:
-            before = server.compute_cpu_seconds()
+            before = server.plan_cpu_seconds()
             statuses = [timed(server, body)[0] for _ in range(CPU_REQUESTS)]
-            return statuses, (server.compute_cpu_seconds() - before) / len(statuses) * 1000
+            return statuses, (server.plan_cpu_seconds() - before) / len(statuses) * 1000
 
         batches: dict[str, list[float]] = {timeout: [] for timeout in servers}
         statuses: dict[str, list[int]] = {timeout: [] for timeout in servers}
@@ -471,7 +472,7 @@ def flood(binary: str) -> None:
     full, short = statistics.median(batches["10"]), statistics.median(batches[SHORT_TIMEOUT])
     check(
         short < 0.6 * full,
-        f"compute-pool CPU per near-collinear request (less that of a refused one; median of {CPU_BATCHES} "
+        f"plan threads' CPU per near-collinear request (less that of a refused one; median of {CPU_BATCHES} "
         f"batches of {CPU_REQUESTS}): {full:.2f} ms to completion, {short:.2f} ms with the "
         f"{float(SHORT_TIMEOUT) * 1000:g} ms timeout (the solve stops at its deadline); batches "
         f"{', '.join(f'{x:.2f}' for x in batches['10'])} and {', '.join(f'{x:.2f}' for x in batches[SHORT_TIMEOUT])}",

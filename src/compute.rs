@@ -1,4 +1,5 @@
-//! The compute pool: the one door to CPU-heavy work (routes, tables).
+//! The compute pool: the one door to CPU-heavy work (routes, tables, plans with samples or an
+//! export; a plain plan is cheaper than the hand-over and runs where it was received).
 //!
 //! Handlers run on tokio's worker threads, which must stay free to accept connections and answer
 //! `/healthz` while a large table computes. So heavy work runs on a rayon pool of its own, sized to

@@ -32,6 +32,11 @@ impl Deadline {
         Self { at: Instant::now().checked_add(after), cancelled: Arc::new(AtomicBool::new(false)) }
     }
 
+    /// A deadline at `at`.
+    pub fn at(at: Instant) -> Self {
+        Self { at: Some(at), cancelled: Arc::new(AtomicBool::new(false)) }
+    }
+
     /// Stops the work from now on.
     pub fn cancel(&self) {
         self.cancelled.store(true, Ordering::Relaxed);

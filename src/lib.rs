@@ -20,8 +20,9 @@
 //! - [`api`]: axum routes, DTOs, the request validator (DTO -> domain), errors as problem+json.
 //! - [`openapi`]: the fixed parts of the OpenAPI document; the rest comes from the routes.
 //!
-//! Data flows one way: request -> DTO -> [`compute::ComputePool`] (the plan lane) running
-//! [`api::validate::PlanInput`] -> [`solver::plan_until`] -> [`solver::Plan`] -> response bytes;
+//! Data flows one way: request -> DTO -> [`api::validate::PlanInput`] -> [`solver::plan_until`]
+//! -> [`solver::Plan`] -> response bytes, on the thread that received a plain plan and on the
+//! [`compute::ComputePool`]'s plan lane for one with samples or an export;
 //! for missions, request -> DTO -> [`mission::Mission`] -> the pool's mission lane running
 //! [`mission::route`] or [`mission::table`] -> response bytes.
 

@@ -152,13 +152,15 @@ fn serve(cli: &Cli) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
-        Ok(r) => r,
-        Err(e) => {
-            tracing::error!("cannot start the runtime: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
+    // Named, so that a profile (and scripts/hostile.py) can tell them from the compute pool's.
+    let runtime =
+        match tokio::runtime::Builder::new_multi_thread().thread_name("csc3d-worker").enable_all().build() {
+            Ok(r) => r,
+            Err(e) => {
+                tracing::error!("cannot start the runtime: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
     runtime.block_on(async {
         let addr = format!("{}:{}", cli.host, cli.port);
         let listener = match tokio::net::TcpListener::bind(&addr).await {

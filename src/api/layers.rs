@@ -6,11 +6,18 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use axum::extract::{DefaultBodyLimit, Request, State};
+use std::convert::Infallible;
+use std::future::Future;
+use std::pin::Pin;
+use std::task::{Context, Poll};
+use std::time::Instant;
+
+use axum::body::{Body, Bytes};
+use axum::extract::{DefaultBodyLimit, Request};
 use axum::http::{HeaderName, HeaderValue, Method, StatusCode, header};
-use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::{Extension, Router};
+use tower::{Service, ServiceBuilder};
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
@@ -20,7 +27,7 @@ use tower_http::trace::TraceLayer;
 use super::error::{ApiError, PROBLEM_JSON};
 use super::extract::BodyLimit;
 use super::metrics::{self, Metrics};
-use super::{AppConfig, MAX_REQUEST_ID};
+use super::{AppConfig, Arrival, MAX_REQUEST_ID};
 use crate::lifecycle::Lifecycle;
 
 /// Paths that load balancers and scrapers poll: not logged per request unless asked.
@@ -30,82 +37,123 @@ const PROBES: [&str; 3] = ["/healthz", "/readyz", "/metrics"];
 const MAX_LOGGED_PATH: usize = 256;
 
 /// [`with_middleware`], counting into `metrics`.
+///
+/// The stack wraps the router as a whole, as concrete tower services, not route by route: axum's
+/// `Router::layer` puts every layer around every route, and each request then clones and boxes
+/// the route's whole stack again (with `from_fn` middleware, once per layer): about 30 K of the
+/// 52 K instructions a `/healthz` request took. Outermost first.
 pub(super) fn layered(router: Router, config: &AppConfig, metrics: Arc<Metrics>) -> Router {
     let x_request_id = HeaderName::from_static("x-request-id");
-    let router = router
-        .layer(DefaultBodyLimit::max(config.body_limit))
-        .layer(Extension(BodyLimit(config.body_limit)))
-        .layer(TimeoutLayer::with_status_code(StatusCode::SERVICE_UNAVAILABLE, config.request_timeout))
-        .layer(CatchPanicLayer::custom(panic_response))
-        .layer(middleware::from_fn(problem_for_bare_errors))
-        .layer(middleware::from_fn_with_state(metrics, metrics::track));
-    let router = if config.cors_origins.is_empty() {
-        router
-    } else {
-        router.layer(
-            CorsLayer::new()
-                .allow_origin(AllowOrigin::list(config.cors_origins.clone()))
-                .allow_methods([Method::GET, Method::POST])
-                .allow_headers([header::CONTENT_TYPE, x_request_id.clone()])
-                .expose_headers([x_request_id.clone()])
-                .max_age(Duration::from_secs(600)),
-        )
-    };
+    let cors = (!config.cors_origins.is_empty()).then(|| {
+        CorsLayer::new()
+            .allow_origin(AllowOrigin::list(config.cors_origins.clone()))
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([header::CONTENT_TYPE, x_request_id.clone()])
+            .expose_headers([x_request_id.clone()])
+            .max_age(Duration::from_secs(600))
+    });
     let log_probes = config.log_probes;
-    router
-        .layer(middleware::from_fn_with_state(Arc::clone(&config.lifecycle), count_in_flight))
-        .layer(PropagateRequestIdLayer::new(x_request_id.clone()))
-        .layer(
-            TraceLayer::new_for_http()
-                .make_span_with(move |req: &Request| {
-                    let path = req.uri().path();
-                    if !log_probes && PROBES.contains(&path) {
-                        return tracing::Span::none();
-                    }
-                    let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
-                    // Debug formatting quotes and escapes: a client's text cannot forge fields.
-                    let path: String = path.chars().take(MAX_LOGGED_PATH).collect();
-                    tracing::info_span!("request", method = %req.method(), path = ?path, request_id = %id)
-                })
-                .on_request(())
-                .on_response(|response: &Response, latency: Duration, span: &tracing::Span| {
-                    if !span.is_disabled() {
-                        let status = response.status().as_u16();
-                        tracing::info!(
-                            status,
-                            latency_us = latency.as_micros() as u64,
-                            "finished processing request"
-                        );
-                    }
-                }),
-        )
-        .layer(SetRequestIdLayer::new(x_request_id, RequestIds::default()))
-        .layer(middleware::from_fn(drop_unusable_request_id))
+    let trace = TraceLayer::new_for_http()
+        .make_span_with(move |req: &Request| {
+            let path = req.uri().path();
+            if !log_probes && PROBES.contains(&path) {
+                return tracing::Span::none();
+            }
+            let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
+            // Debug formatting quotes and escapes: a client's text cannot forge fields.
+            let path: String = path.chars().take(MAX_LOGGED_PATH).collect();
+            tracing::info_span!("request", method = %req.method(), path = ?path, request_id = %id)
+        })
+        .on_request(())
+        .on_response(|response: &Response, latency: Duration, span: &tracing::Span| {
+            if !span.is_disabled() {
+                let status = response.status().as_u16();
+                tracing::info!(
+                    status,
+                    latency_us = latency.as_micros() as u64,
+                    "finished processing request"
+                );
+            }
+        });
+    let stack = ServiceBuilder::new()
+        .map_request(drop_unusable_request_id)
+        .layer(SetRequestIdLayer::new(x_request_id.clone(), RequestIds::default()))
+        .layer(trace)
+        .layer(PropagateRequestIdLayer::new(x_request_id))
+        .option_layer(cors)
+        .layer_fn(|inner| Observe {
+            inner,
+            lifecycle: Arc::clone(&config.lifecycle),
+            metrics: Arc::clone(&metrics),
+        })
+        .layer(CatchPanicLayer::custom(panic_response))
+        .layer(TimeoutLayer::with_status_code(StatusCode::SERVICE_UNAVAILABLE, config.request_timeout))
+        .layer(Extension(BodyLimit(config.body_limit)))
+        .layer(DefaultBodyLimit::max(config.body_limit))
+        .service(router);
+    Router::new().fallback_service(stack)
 }
 
-/// Counts the request in flight (for the shutdown's report) while the inner service handles it.
-async fn count_in_flight(State(lifecycle): State<Arc<Lifecycle>>, req: Request, next: Next) -> Response {
-    let _in_flight = lifecycle.request();
-    next.run(req).await
-}
-
-/// A client's `x-request-id` is echoed and logged only if it is 1 to [`MAX_REQUEST_ID`] visible
-/// ASCII characters; otherwise it is removed, and a generated one takes its place.
-async fn drop_unusable_request_id(mut req: Request, next: Next) -> Response {
+/// A client's `x-request-id` is kept (echoed and logged) only if it is 1 to [`MAX_REQUEST_ID`]
+/// visible ASCII characters; otherwise it is removed, and a generated one takes its place.
+fn drop_unusable_request_id(mut req: Request) -> Request {
     let usable = |v: &HeaderValue| {
         (1..=MAX_REQUEST_ID).contains(&v.len()) && v.as_bytes().iter().all(|b| b.is_ascii_graphic())
     };
     if req.headers().get("x-request-id").is_some_and(|v| !usable(v)) {
         req.headers_mut().remove("x-request-id");
     }
-    next.run(req).await
+    req
 }
 
-/// Any error response produced below without a problem body (axum's 405, the timeout's 503, a
+/// The service around each request that the rest of the app relies on: it notes when the request
+/// arrived ([`Arrival`], where its deadline counts from), counts it in flight (for the shutdown's
+/// report), gives any bare error response from below its problem body
+/// ([`problem_for_bare_error`]), and counts and times the request in `/metrics` by route, method,
+/// status and problem type.
+#[derive(Clone)]
+struct Observe<S> {
+    inner: S,
+    lifecycle: Arc<Lifecycle>,
+    metrics: Arc<Metrics>,
+}
+
+impl<S, B> Service<Request> for Observe<S>
+where
+    S: Service<Request, Response = axum::http::Response<B>, Error = Infallible> + Clone + Send + 'static,
+    S::Future: Send,
+    B: axum::body::HttpBody<Data = Bytes> + Send + 'static,
+    B::Error: Into<axum::BoxError>,
+{
+    type Response = Response;
+    type Error = Infallible;
+    type Future = Pin<Box<dyn Future<Output = Result<Response, Infallible>> + Send>>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Infallible>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, mut req: Request) -> Self::Future {
+        // The service that was made ready takes the request; a clone stays for the next one.
+        let ready = self.inner.clone();
+        let mut inner = std::mem::replace(&mut self.inner, ready);
+        let (lifecycle, metrics) = (Arc::clone(&self.lifecycle), Arc::clone(&self.metrics));
+        Box::pin(async move {
+            let _in_flight = lifecycle.request();
+            let (route, method) = (metrics::route_label(req.uri().path()), req.method().clone());
+            let started = Instant::now();
+            req.extensions_mut().insert(Arrival(started));
+            let Ok(response) = inner.call(req).await;
+            let response = problem_for_bare_error(response.map(Body::new), &method);
+            metrics.observe_request(route, metrics::method_label(&method), &response, started.elapsed());
+            Ok(response)
+        })
+    }
+}
+
+/// An error response produced below without a problem body (axum's 405, the timeout's 503, a
 /// rejection from a layer) gets the problem for its status; its headers (such as `Allow`) stay.
-async fn problem_for_bare_errors(req: Request, next: Next) -> Response {
-    let method = req.method().clone();
-    let response = next.run(req).await;
+fn problem_for_bare_error(response: Response, method: &Method) -> Response {
     let status = response.status();
     let is_problem =
         response.headers().get(header::CONTENT_TYPE).is_some_and(|v| v.as_bytes() == PROBLEM_JSON.as_bytes());

@@ -1,16 +1,13 @@
 //! `GET /metrics`: the service's counters in the Prometheus text format (OpenMetrics 1.0).
 //!
 //! One registry per app (no global state: two apps in one process, as in the tests, count
-//! apart). Requests are labelled by their matched route, never by the raw path, so a client
-//! cannot grow the label set; the rest are labelled by closed sets (candidate type, problem type).
+//! apart). Requests are labelled by their route (one of a closed set), never by the raw path, so
+//! a client cannot grow the label set; the rest are labelled by closed sets (candidate type, problem type).
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use axum::extract::{MatchedPath, Request, State};
 use axum::http::{HeaderValue, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use prometheus_client::encoding::EncodeLabelSet;
 use prometheus_client::metrics::counter::Counter;
@@ -25,7 +22,7 @@ use crate::solver::{Candidate, NoSolution, Plan};
 /// The content type Prometheus asks for and gets.
 pub const CONTENT_TYPE: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
 
-/// The problem type of an error response, put in its extensions for [`track`] to count.
+/// The problem type of an error response, put in its extensions for [`Metrics::observe_request`] to count.
 #[derive(Debug, Clone, Copy)]
 pub struct ProblemKind(pub &'static str);
 
@@ -192,25 +189,28 @@ impl Metrics {
     }
 }
 
-/// Middleware: counts each request by matched route, method and status, times it, and counts
-/// error responses by problem type.
-pub async fn track(State(metrics): State<Arc<Metrics>>, req: Request, next: Next) -> Response {
-    let route = route_label(req.extensions().get::<MatchedPath>().map(MatchedPath::as_str));
-    let method = method_label(req.method());
-    let started = Instant::now();
-    let response = next.run(req).await;
-    let status = response.status().as_u16();
-    metrics.latency.get_or_create(&RouteLabels { route }).observe(started.elapsed().as_secs_f64());
-    metrics.requests.get_or_create(&RequestLabels { route, method, status }).inc();
-    if let Some(ProblemKind(problem)) = response.extensions().get::<ProblemKind>() {
-        metrics.problems.get_or_create(&ProblemLabels { problem }).inc();
+impl Metrics {
+    /// Counts one request by route, method and status, times it, and counts an error response by
+    /// its problem type (the [`ProblemKind`] its body was made with).
+    pub fn observe_request(
+        &self,
+        route: &'static str,
+        method: &'static str,
+        response: &Response,
+        elapsed: Duration,
+    ) {
+        let status = response.status().as_u16();
+        self.latency.get_or_create(&RouteLabels { route }).observe(elapsed.as_secs_f64());
+        self.requests.get_or_create(&RequestLabels { route, method, status }).inc();
+        if let Some(ProblemKind(problem)) = response.extensions().get::<ProblemKind>() {
+            self.problems.get_or_create(&ProblemLabels { problem }).inc();
+        }
     }
-    response
 }
 
 /// The label of a method: the standard ones by name, any other (a client can invent methods) as
 /// `other`, so the set is closed.
-fn method_label(method: &axum::http::Method) -> &'static str {
+pub fn method_label(method: &axum::http::Method) -> &'static str {
     use axum::http::Method;
     const KNOWN: [(Method, &str); 9] = [
         (Method::GET, "GET"),
@@ -226,15 +226,20 @@ fn method_label(method: &axum::http::Method) -> &'static str {
     KNOWN.iter().find(|(m, _)| m == method).map_or("other", |(_, name)| name)
 }
 
-/// The label of a matched route: one of the service's own, so the set is closed.
-fn route_label(matched: Option<&str>) -> &'static str {
-    const ROUTES: [&str; 8] =
-        ["/v1/plan", "/v1/route", "/v1/table", "/healthz", "/readyz", "/metrics", "/openapi.json", "/viewer"];
-    match matched {
-        Some(path) if path.starts_with("/viewer") => "/viewer",
-        Some(path) if path.starts_with("/docs") => "/docs",
-        Some(path) => ROUTES.iter().find(|r| **r == path).copied().unwrap_or("other"),
-        None => "unmatched",
+/// The label of a request's path: one of the service's own routes (the viewer's and the docs'
+/// pages each under one label), or `unmatched`, so the set is closed. The service's routes have
+/// no parameters, so the path names its route as the router's match would.
+pub fn route_label(path: &str) -> &'static str {
+    const ROUTES: [&str; 7] =
+        ["/v1/plan", "/v1/route", "/v1/table", "/healthz", "/readyz", "/metrics", "/openapi.json"];
+    let under =
+        |prefix: &str| path.strip_prefix(prefix).is_some_and(|rest| rest.is_empty() || rest.starts_with('/'));
+    if under("/viewer") {
+        "/viewer"
+    } else if under("/docs") {
+        "/docs"
+    } else {
+        ROUTES.iter().find(|r| **r == path).copied().unwrap_or("unmatched")
     }
 }
 

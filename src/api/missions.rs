@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use axum::Extension;
 use axum::extract::{RawQuery, State};
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
@@ -11,7 +12,7 @@ use super::dto::{self, ProblemDetails, RouteRequest, TableRequest, TableResponse
 use super::error::ApiError;
 use super::extract::JsonBody;
 use super::metrics::Metrics;
-use super::{AppState, Lane, Limits, formats, response, validate};
+use super::{AppState, Arrival, Lane, Limits, formats, response, validate};
 use crate::deadline::Deadline;
 use crate::export::Format;
 use crate::mission::{RouteError, RouteOptions};
@@ -43,6 +44,7 @@ use crate::mission::{RouteError, RouteOptions};
 )]
 pub(super) async fn route(
     State(state): State<Arc<AppState>>,
+    Extension(arrival): Extension<Arrival>,
     RawQuery(query): RawQuery,
     JsonBody(req): JsonBody<RouteRequest>,
 ) -> Result<Response, ApiError> {
@@ -50,7 +52,9 @@ pub(super) async fn route(
     let input = validate::route_input(req, state.limits.max_waypoints)?;
     let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
     let body = state
-        .compute(Lane::Missions, move |deadline| route_body(&limits, format, &input, deadline, &metrics))
+        .compute(Lane::Missions, arrival, move |deadline| {
+            route_body(&limits, format, &input, deadline, &metrics)
+        })
         .await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
@@ -104,12 +108,14 @@ pub fn route_body(
 )]
 pub(super) async fn table(
     State(state): State<Arc<AppState>>,
+    Extension(arrival): Extension<Arrival>,
     JsonBody(req): JsonBody<TableRequest>,
 ) -> Result<Response, ApiError> {
     let input = validate::table_input(req, state.limits.max_table_cells)?;
     let metrics = Arc::clone(&state.metrics);
-    let body =
-        state.compute(Lane::Missions, move |deadline| table_body(&input, deadline, &metrics)).await??;
+    let body = state
+        .compute(Lane::Missions, arrival, move |deadline| table_body(&input, deadline, &metrics))
+        .await??;
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response())
 }
 

@@ -168,6 +168,11 @@ struct AppState {
     openapi_json: String,
 }
 
+/// When a request arrived (its first look by the middleware): put in its extensions, so that its
+/// work's deadline counts from there.
+#[derive(Debug, Clone, Copy)]
+pub struct Arrival(pub std::time::Instant);
+
 /// Which lane of the compute pool a job runs on.
 #[derive(Debug, Clone, Copy)]
 enum Lane {
@@ -176,8 +181,16 @@ enum Lane {
 }
 
 impl AppState {
-    /// Runs `job` on the compute pool's `lane` under the request's deadline.
-    async fn compute<T, F>(&self, lane: Lane, job: F) -> Result<T, ApiError>
+    /// Runs `job` on the compute pool's `lane` under the deadline of the request that arrived at
+    /// `arrival`.
+    /// The deadline of a request that arrived at `arrival`: `--request-timeout` after it, as the
+    /// timeout layer counts, so the work stops when the request's time is up, not a timeout
+    /// after the handler began.
+    fn deadline(&self, arrival: Arrival) -> Deadline {
+        arrival.0.checked_add(self.request_timeout).map_or_else(Deadline::never, Deadline::at)
+    }
+
+    async fn compute<T, F>(&self, lane: Lane, arrival: Arrival, job: F) -> Result<T, ApiError>
     where
         F: FnOnce(&Deadline) -> T + Send + 'static,
         T: Send + 'static,
@@ -186,7 +199,7 @@ impl AppState {
             Lane::Plans => &self.plans,
             Lane::Missions => &self.missions,
         };
-        pool.run(Deadline::after(self.request_timeout), job).await.map_err(|e| match e {
+        pool.run(self.deadline(arrival), job).await.map_err(|e| match e {
             ComputeError::Busy => ApiError::Overloaded,
             ComputeError::Dropped => ApiError::Internal,
         })

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use axum::Extension;
 use axum::extract::{RawQuery, State};
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
@@ -12,7 +13,7 @@ use super::error::ApiError;
 use super::extract::JsonBody;
 use super::metrics::Metrics;
 use super::validate::PlanInput;
-use super::{AppState, Lane, Limits, formats, response};
+use super::{AppState, Arrival, Lane, Limits, formats, response};
 use crate::deadline::Deadline;
 use crate::export::Format;
 
@@ -38,15 +39,37 @@ use crate::export::Format;
 )]
 pub(super) async fn plan(
     State(state): State<Arc<AppState>>,
+    Extension(arrival): Extension<Arrival>,
     RawQuery(query): RawQuery,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
-    let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
-    let body = state
-        .compute(Lane::Plans, move |deadline| plan_body(&limits, format, req, deadline, &metrics))
-        .await??;
+    let body = if runs_inline(&req, format) {
+        let deadline = state.deadline(arrival);
+        plan_body(&state.limits, format, req, &deadline, &state.metrics)?
+    } else {
+        let (limits, metrics) = (state.limits, Arc::clone(&state.metrics));
+        state
+            .compute(Lane::Plans, arrival, move |deadline| {
+                plan_body(&limits, format, req, deadline, &metrics)
+            })
+            .await??
+    };
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
+}
+
+/// Whether a plan request is answered on the thread that received it rather than on the compute
+/// pool: a JSON plan without samples, whose whole work is the solve and a response of a few KB.
+///
+/// Such a plan costs at most a few hundred microseconds of CPU (the costliest valid one, a
+/// near-collinear U-turn, about 0.2 ms; typical ones 5 to 50 us), less than the hop to the pool
+/// and back cost a request that comes alone (about 50 us: waking a parked pool thread, then the
+/// task), and the solver's own deadline stops it as it would on the pool. Holding a worker that
+/// long does not stall the service: `/healthz` p99 stays far under 50 ms while 32 connections
+/// flood the costliest plans (`scripts/hostile.py flood`). A request with samples or an export can
+/// write tens of thousands of points, so it goes to the pool, under `--plan-queue`.
+fn runs_inline(req: &PlanRequest, format: Format) -> bool {
+    format == Format::Json && req.sample_step.is_none()
 }
 
 /// The body of a `/v1/plan` response in `format`: validation, the solve under `deadline` and the
