@@ -12,7 +12,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use crate::model::{ClimbLimits, Problem};
+use crate::model::{FlightLimits, Problem};
 use crate::solver::{Arc, CscPath, CscType, Plan};
 
 /// Two sample positions closer than this fraction of the path length are the same sample: it keeps
@@ -168,50 +168,93 @@ pub fn climb_range(path: &CscPath) -> ClimbRange {
     ClimbRange { min: lo.clamp(-1.0, 1.0).asin(), max: hi.clamp(-1.0, 1.0).asin() }
 }
 
-/// The range of the vertical component of the flight direction over `arc`.
-///
-/// Without trigonometry: the direction at the end comes from the arc's own end point, and whether
-/// the top (or bottom) of the sinusoid lies inside the arc is a comparison of two angles, the
-/// arc's turn and the top's, each known by its cosine and sine, through the key `1 - cos` on
-/// `[0, pi]` and `3 + cos` on `(pi, 2 pi)`, which increases with the angle.
+/// The range of the vertical component of the flight direction over `arc`: on the arc it is
+/// `t0_z cos(phi) - n0_z sin(phi)` ([`climb_range`]), at its end `t1_z`.
 fn arc_vertical_range(arc: &Arc) -> (f64, f64) {
     let n0 = (arc.start - arc.center) / arc.radius;
     let n1 = (arc.end - arc.center) / arc.radius;
     let (t0, t1) = (arc.axis.cross(&n0), arc.axis.cross(&n1));
-    let (mut lo, mut hi) = (t0.z.min(t1.z), t0.z.max(t1.z));
-    let amplitude = t0.z.hypot(n0.z);
+    sinusoid_range(arc, &n0, &n1, t0.z, -n0.z, t1.z)
+}
+
+/// The range of `a cos(phi) + b sin(phi)` over the turn `phi` in `[0, arc.angle]` of `arc`, whose
+/// unit vectors from the centre to its ends are `n0` and `n1`; `end` is its value at the end.
+///
+/// Without trigonometry: whether the top (or bottom) of the sinusoid lies inside the arc is a
+/// comparison of two angles, the arc's turn and the top's, each known by its cosine and sine,
+/// through the key `1 - cos` on `[0, pi]` and `3 + cos` on `(pi, 2 pi)`, which increases with the
+/// angle. The top is at `(cos, sin) = (a, b) / A`, `A = hypot(a, b)`; the bottom half a turn on.
+fn sinusoid_range(arc: &Arc, n0: &Vector3<f64>, n1: &Vector3<f64>, a: f64, b: f64, end: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (a.min(end), a.max(end));
+    let amplitude = a.hypot(b);
     if amplitude == 0.0 {
-        // A horizontal plane: level all along.
+        // Constant along the arc.
         return (lo, hi);
     }
     let key = |c: f64, s: f64| if s >= 0.0 { 1.0 - c } else { 3.0 + c };
     let covers = |c: f64, s: f64| {
-        arc.angle >= TAU
-            || key(c / amplitude, s / amplitude) <= key(n0.dot(&n1), n0.cross(&n1).dot(&arc.axis))
+        arc.angle >= TAU || key(c / amplitude, s / amplitude) <= key(n0.dot(n1), n0.cross(n1).dot(&arc.axis))
     };
-    // The top is where t0 cos(phi) - n0 sin(phi) points most upward: (cos, sin) = (t0_z, -n0_z) / A;
-    // the bottom half a turn on.
-    if covers(t0.z, -n0.z) {
+    if covers(a, b) {
         hi = amplitude;
     }
-    if covers(-t0.z, n0.z) {
+    if covers(-a, -b) {
         lo = -amplitude;
     }
     (lo, hi)
 }
 
-/// The shortest found candidate of `plan` whose climb angles stay within `limits` (all of them
-/// when `limits` is `None`).
-pub fn optimal_within(plan: &Plan, limits: Option<&ClimbLimits>) -> Option<CscType> {
+/// The lowest and highest altitude (local `z`) reached along a path, metres.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AltitudeRange {
+    /// Lowest point, metres.
+    pub min: f64,
+    /// Highest point, metres.
+    pub max: f64,
+}
+
+/// The exact extremes of the altitude over `path`, in closed form, not sampled.
+///
+/// After turning by `phi` an arc is at `c + r (n0 cos(phi) + t0 sin(phi))`, so its height is
+/// `c_z + r (n0_z cos(phi) + t0_z sin(phi))`, a sinusoid of the turn whose top and bottom count
+/// where they fall inside the arc ([`sinusoid_range`]); the straight's extremes are its ends. The
+/// ends of the pieces are the path's own points, so the range holds the start and the goal.
+pub fn altitude_range(path: &CscPath) -> AltitudeRange {
+    let arc_range = |arc: &Arc| {
+        let n0 = (arc.start - arc.center) / arc.radius;
+        let n1 = (arc.end - arc.center) / arc.radius;
+        let t0 = arc.axis.cross(&n0);
+        let (lo, hi) = sinusoid_range(arc, &n0, &n1, n0.z, t0.z, n1.z);
+        // The ends exactly as built; the sinusoid's top or bottom from the centre.
+        let ends = (arc.start.z.min(arc.end.z), arc.start.z.max(arc.end.z));
+        let lo = if lo < n0.z.min(n1.z) { arc.center.z + arc.radius * lo } else { ends.0 };
+        let hi = if hi > n0.z.max(n1.z) { arc.center.z + arc.radius * hi } else { ends.1 };
+        (lo.min(ends.0), hi.max(ends.1))
+    };
+    let (lo1, hi1) = arc_range(&path.initial);
+    let (lo2, hi2) = arc_range(&path.final_arc);
+    let (s0, s1) = (path.straight.start.z, path.straight.end.z);
+    AltitudeRange { min: lo1.min(lo2).min(s0.min(s1)), max: hi1.max(hi2).max(s0.max(s1)) }
+}
+
+/// Whether `path` keeps to every limit of `limits`: its climb angles and its altitudes.
+pub fn within(path: &CscPath, limits: &FlightLimits) -> bool {
+    limits.climb.is_none_or(|l| {
+        let r = climb_range(path);
+        l.allow(r.min, r.max)
+    }) && limits.altitude.is_none_or(|l| {
+        let r = altitude_range(path);
+        l.allow(r.min, r.max)
+    })
+}
+
+/// The shortest found candidate of `plan` that keeps to `limits` ([`within`]; every found one
+/// when no limit is set).
+pub fn optimal_within(plan: &Plan, limits: &FlightLimits) -> Option<CscType> {
     plan.candidates
         .iter()
         .filter_map(|c| c.path())
-        .filter(|p| {
-            limits.is_none_or(|l| {
-                let r = climb_range(p);
-                l.allow(r.min, r.max)
-            })
-        })
+        .filter(|p| !limits.any() || within(p, limits))
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind)
 }

@@ -108,7 +108,7 @@ pub fn plan_export(
     let origin = origin_for(format, &input.export)?;
     let problem = &input.problem;
     let tolerance = input.export.chord_tolerance;
-    let optimal = optimal_within(plan, input.climb_limits.as_ref());
+    let optimal = optimal_within(plan, &input.limits);
     if format.mission() {
         let Some(path) = optimal.and_then(|k| plan.path(k)) else {
             return Err(ApiError::field("", format!("no path to fly: {}", no_optimal_reason(plan))));

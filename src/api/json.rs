@@ -165,6 +165,13 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
         out.number(climb.max);
         out.raw("}");
     }
+    if let Some(altitude) = &c.altitude {
+        out.raw(",\"altitude\":{\"min\":");
+        out.number(altitude.min);
+        out.raw(",\"max\":");
+        out.number(altitude.max);
+        out.raw("}");
+    }
     if let Some(duration) = c.duration {
         out.raw(",\"duration\":");
         out.number(duration);
@@ -272,7 +279,7 @@ fn verification(out: &mut Out, v: &VerificationDto) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::dto::ClimbRangeDto;
+    use crate::api::dto::{AltitudeRangeDto, ClimbRangeDto};
 
     fn arc_dto(seed: f64) -> ArcDto {
         ArcDto {
@@ -295,6 +302,8 @@ mod tests {
             found: true,
             length: Some(742.1491),
             climb_angle: Some(ClimbRangeDto { min: -0.25, max: std::f64::consts::FRAC_PI_2 }),
+            altitude: (!matches!(id, CandidateId::Csc3))
+                .then_some(AltitudeRangeDto { min: -183.6, max: 1e-300 }),
             duration: (!matches!(id, CandidateId::Csc2)).then_some(49.47660463089537),
             within_limits: match id {
                 CandidateId::Csc1 => Some(true),

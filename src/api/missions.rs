@@ -126,7 +126,9 @@ pub fn table_body(
     metrics: &Metrics,
 ) -> Result<Vec<u8>, ApiError> {
     let table =
-        crate::mission::table(&input.poses, &input.vehicle, deadline).map_err(|_| ApiError::Timeout)?;
+        crate::mission::table_of(&input.poses, &input.sources, &input.destinations, &input.vehicle, deadline)
+            .map_err(|_| ApiError::Timeout)?;
     metrics.observe_mission("/v1/table", table.plans);
-    Ok(serde_json::to_vec(&response::table_response(&table, &input.vehicle)).expect("a table serialises"))
+    Ok(serde_json::to_vec(&response::table_response(&table, &input.vehicle, input.airspeed))
+        .expect("a table serialises"))
 }

@@ -1,15 +1,16 @@
 //! Domain result -> response DTO.
 
 use super::dto::{
-    ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, FieldError, LegDto, PlanResponse, RootDto,
-    RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse, TurnRadiusDto, VerificationDto,
+    AltitudeRangeDto, ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, FieldError, LegDto,
+    PlanResponse, RootDto, RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse,
+    TurnRadiusDto, VerificationDto,
 };
 use super::error::ApiError;
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
-use crate::model::{ClimbLimits, Origin, Vehicle};
-use crate::path::{climb_range, optimal_within, sample};
+use crate::model::{FlightLimits, Origin, Vehicle};
+use crate::path::{altitude_range, climb_range, optimal_within, sample, within};
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan, Roots};
 
 impl From<CscType> for CandidateId {
@@ -52,8 +53,8 @@ impl From<&Arc> for ArcDto {
 pub struct Flight {
     /// The airspeed, when known (m/s): then time along paths.
     pub airspeed: Option<f64>,
-    /// Climb-angle limits, when given: then `within_limits`.
-    pub limits: Option<ClimbLimits>,
+    /// The limits given; with any, `within_limits`.
+    pub limits: FlightLimits,
     /// The WGS-84 origin, when given: then samples carry `geodetic`.
     pub origin: Option<Origin>,
 }
@@ -76,7 +77,7 @@ impl Flight {
 /// Why a plan has no optimal candidate.
 pub fn no_optimal_reason(plan: &Plan) -> &'static str {
     if plan.candidates.iter().any(|c| c.path().is_some()) {
-        "no found candidate keeps its climb angle within climb_angle_limits"
+        "no found candidate keeps its climb angle within climb_angle_limits and its altitude within altitude_limits"
     } else {
         "no candidate type has a path for these poses"
     }
@@ -85,7 +86,7 @@ pub fn no_optimal_reason(plan: &Plan) -> &'static str {
 /// The response for `plan` of `input`, with each found type's `roots` when given.
 pub fn plan_response(input: &PlanInput, plan: &Plan, roots: Option<&Roots>) -> PlanResponse {
     let problem = &input.problem;
-    let flight = Flight { airspeed: input.airspeed, limits: input.climb_limits, origin: input.export.origin };
+    let flight = Flight { airspeed: input.airspeed, limits: input.limits, origin: input.export.origin };
     let candidates = plan
         .candidates
         .iter()
@@ -119,7 +120,7 @@ pub fn plan_response(input: &PlanInput, plan: &Plan, roots: Option<&Roots>) -> P
             }
         })
         .collect();
-    let optimal = optimal_within(plan, input.climb_limits.as_ref());
+    let optimal = optimal_within(plan, &input.limits);
     PlanResponse {
         optimal: optimal.map(Into::into),
         reason: optimal.is_none().then(|| no_optimal_reason(plan).to_owned()),
@@ -138,8 +139,10 @@ pub fn found_candidate(path: &CscPath, flight: &Flight) -> CandidateDto {
     dto.length = Some(path.length);
     let climb = climb_range(path);
     dto.climb_angle = Some(ClimbRangeDto { min: climb.min, max: climb.max });
+    let altitude = altitude_range(path);
+    dto.altitude = Some(AltitudeRangeDto { min: altitude.min, max: altitude.max });
     dto.duration = flight.time(path.length);
-    dto.within_limits = flight.limits.map(|l| l.allow(climb.min, climb.max));
+    dto.within_limits = flight.limits.any().then(|| within(path, &flight.limits));
     dto.initial_turn = Some((&path.initial).into());
     dto.straight = Some(StraightDto {
         start: path.straight.start.into(),
@@ -164,6 +167,7 @@ fn root_dto(path: &CscPath, flight: &Flight) -> RootDto {
     RootDto {
         length: path.length,
         climb_angle: c.climb_angle.expect(missing),
+        altitude: c.altitude.expect(missing),
         duration: c.duration,
         within_limits: c.within_limits,
         initial_turn: c.initial_turn.expect(missing),
@@ -179,12 +183,9 @@ fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
 
 /// The response for `route` of `input`.
 pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
-    let flight = Flight {
-        airspeed: input.airspeed,
-        limits: input.mission.climb_limits(),
-        origin: input.export.origin,
-    };
-    let legs = route
+    let flight =
+        Flight { airspeed: input.airspeed, limits: input.mission.limits(), origin: input.export.origin };
+    let legs: Vec<LegDto> = route
         .legs
         .iter()
         .enumerate()
@@ -201,6 +202,7 @@ pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
         .collect();
     RouteResponse {
         length: route.length,
+        duration: legs.iter().map(|leg| leg.candidate.duration).sum(),
         directions: route.directions.iter().map(|d| d.into_inner().into()).collect(),
         legs,
         turn_radius: turn_radius(input.mission.vehicle()),
@@ -240,9 +242,13 @@ pub fn route_sample_count(route: &Route, step: f64) -> usize {
 }
 
 /// The response for a table.
-pub fn table_response(table: &Table, vehicle: &Vehicle) -> TableResponse {
+pub fn table_response(table: &Table, vehicle: &Vehicle, airspeed: Option<f64>) -> TableResponse {
+    let lengths: Vec<Vec<Option<f64>>> =
+        table.cells.iter().map(|row| row.iter().map(|c| c.map(|(l, _)| l)).collect()).collect();
     TableResponse {
-        lengths: table.cells.iter().map(|row| row.iter().map(|c| c.map(|(l, _)| l)).collect()).collect(),
+        durations: airspeed
+            .map(|va| lengths.iter().map(|row| row.iter().map(|l| l.map(|l| l / va)).collect()).collect()),
+        lengths,
         optimal: table
             .cells
             .iter()

@@ -6,13 +6,14 @@
 use nalgebra::Vector3;
 
 use super::dto::{
-    ClimbLimitsDto, FieldError, OriginDto, PlanRequest, PoseDto, RouteRequest, TableRequest, Vec3, VehicleDto,
+    AltitudeLimitsDto, ClimbLimitsDto, FieldError, OriginDto, PlanRequest, PoseDto, RouteRequest,
+    TableRequest, Vec3, VehicleDto,
 };
 use super::error::ApiError;
 use crate::mission::{Mission, Waypoint};
 use crate::model::{
-    ClimbLimits, End, MAX_COORDINATE, ModelError, Origin, Pose, Problem, STANDARD_GRAVITY, Vehicle,
-    out_of_range, unit_direction,
+    AltitudeLimits, ClimbLimits, End, FlightLimits, MAX_COORDINATE, ModelError, Origin, Pose, Problem,
+    STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction,
 };
 
 /// A validated planning request.
@@ -24,8 +25,8 @@ pub struct PlanInput {
     pub sample_step: Option<f64>,
     /// The airspeed when the request gave it (m/s), for time along paths.
     pub airspeed: Option<f64>,
-    /// Climb-angle limits, if given.
-    pub climb_limits: Option<ClimbLimits>,
+    /// The climb-angle and altitude limits given (none set when the request gave none).
+    pub limits: FlightLimits,
     /// What the request says about exports: origin and chord tolerance.
     pub export: ExportInput,
     /// Whether every distinct verified root of each type was asked for.
@@ -77,9 +78,9 @@ impl TryFrom<PlanRequest> for PlanInput {
         let goal = pose(&req.goal, "/goal", &mut errors);
         let vehicle = vehicle(&req.vehicle, &mut errors);
         let sample_step = sample_step(req.sample_step, &mut errors);
-        let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
+        let limits = flight_limits(req.climb_angle_limits, req.altitude_limits, &mut errors);
         let export = export_input(req.origin, req.chord_tolerance, &mut errors);
-        let (Some(start), Some(goal), Some(vehicle)) = (start, goal, vehicle) else {
+        let (Some(start), Some(goal), Some(vehicle), Some(limits)) = (start, goal, vehicle, limits) else {
             return Err(ApiError::Invalid(errors));
         };
         if !errors.is_empty() {
@@ -98,7 +99,7 @@ impl TryFrom<PlanRequest> for PlanInput {
             problem,
             sample_step,
             airspeed: known_airspeed(&req.vehicle),
-            climb_limits: climb_limits.flatten(),
+            limits,
             export,
             all_roots: req.all_roots,
         })
@@ -149,10 +150,10 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         .collect();
     let vehicle = vehicle(&req.vehicle, &mut errors);
     let sample_step = sample_step(req.sample_step, &mut errors);
-    let climb_limits = climb_limits(req.climb_angle_limits, &mut errors);
+    let limits = flight_limits(req.climb_angle_limits, req.altitude_limits, &mut errors);
     let export = export_input(req.origin, req.chord_tolerance, &mut errors);
-    let (Some(waypoints), Some(vehicle), Some(climb_limits), true) =
-        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, climb_limits, errors.is_empty())
+    let (Some(waypoints), Some(vehicle), Some(limits), true) =
+        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, limits, errors.is_empty())
     else {
         return Err(ApiError::Invalid(errors));
     };
@@ -167,7 +168,7 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         )
     })?;
     Ok(RouteInput {
-        mission: mission.with_climb_limits(climb_limits),
+        mission: mission.with_limits(limits),
         sample_step,
         airspeed: known_airspeed(&req.vehicle),
         export,
@@ -177,30 +178,71 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
 /// A validated table request.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TableInput {
-    /// The poses, at least one, every coordinate in range.
+    /// The poses.
     pub poses: Vec<Pose>,
+    /// The rows: indices into `poses`, each in range.
+    pub sources: Vec<usize>,
+    /// The columns: indices into `poses`, each in range.
+    pub destinations: Vec<usize>,
     /// The vehicle.
     pub vehicle: Vehicle,
+    /// The airspeed when the request gave it (m/s): then `durations`.
+    pub airspeed: Option<f64>,
 }
 
-/// Validates a table request of at most `max_cells` cells (`n x n`).
+/// Validates a table request of at most `max_cells` cells (`len(sources) x len(destinations)`).
 ///
 /// # Errors
-/// [`ApiError::Invalid`] with every offending field: the pose count or table size (`/poses`),
-/// each bad position or direction, the vehicle.
+/// [`ApiError::Invalid`] with every offending field: no poses (`/poses`), an empty or too long
+/// `sources` or `destinations` (too many cells are reported at `/sources`, or at `/poses` when
+/// neither list is given), each index out of range (`/sources/k`, `/destinations/k`), each bad
+/// position or direction, and the vehicle.
 pub fn table_input(req: TableRequest, max_cells: usize) -> Result<TableInput, ApiError> {
     let mut errors = Vec::new();
     let n = req.poses.len();
-    let cells = n.saturating_mul(n);
-    if n == 0 || cells > max_cells {
-        errors.push(FieldError {
-            pointer: "/poses".into(),
-            detail: format!(
-                "a table of {n} poses has {cells} cells; the service computes 1 to {max_cells} cells (at most {} \
-                 poses)",
+    if n == 0 {
+        errors
+            .push(FieldError { pointer: "/poses".into(), detail: "a table needs at least one pose".into() });
+    }
+    let mut indices = |given: Option<Vec<usize>>, name: &str| -> Vec<usize> {
+        let Some(list) = given else { return (0..n).collect() };
+        if list.is_empty() {
+            errors.push(FieldError {
+                pointer: format!("/{name}"),
+                detail: format!("{name} must list at least one pose index (leave it out for every pose)"),
+            });
+        }
+        for (k, &i) in list.iter().enumerate().filter(|(_, i)| **i >= n) {
+            errors.push(FieldError {
+                pointer: format!("/{name}/{k}"),
+                detail: format!(
+                    "pose index {i} is out of range: there are {n} poses (indices 0 to {})",
+                    n.saturating_sub(1)
+                ),
+            });
+        }
+        list
+    };
+    let given = req.sources.is_some() || req.destinations.is_some();
+    let sources = indices(req.sources, "sources");
+    let destinations = indices(req.destinations, "destinations");
+    let cells = sources.len().saturating_mul(destinations.len());
+    if cells > max_cells {
+        let detail = if given {
+            format!(
+                "{} sources x {} destinations is {cells} cells; the service computes at most {max_cells} cells a \
+                 request: split the sources over several requests",
+                sources.len(),
+                destinations.len()
+            )
+        } else {
+            format!(
+                "a table of {n} poses has {cells} cells; the service computes at most {max_cells} cells a request \
+                 (at most {} poses), or give sources and destinations to compute part of it",
                 max_cells.isqrt()
-            ),
-        });
+            )
+        };
+        errors.push(FieldError { pointer: if given { "/sources" } else { "/poses" }.into(), detail });
     }
     let poses: Vec<Option<Pose>> = req
         .poses
@@ -215,7 +257,9 @@ pub fn table_input(req: TableRequest, max_cells: usize) -> Result<TableInput, Ap
         .collect();
     let vehicle = vehicle(&req.vehicle, &mut errors);
     match (poses.into_iter().collect::<Option<Vec<_>>>(), vehicle, errors.is_empty()) {
-        (Some(poses), Some(vehicle), true) => Ok(TableInput { poses, vehicle }),
+        (Some(poses), Some(vehicle), true) => {
+            Ok(TableInput { poses, sources, destinations, vehicle, airspeed: known_airspeed(&req.vehicle) })
+        }
         _ => Err(ApiError::Invalid(errors)),
     }
 }
@@ -257,20 +301,38 @@ fn known_airspeed(dto: &VehicleDto) -> Option<f64> {
     dto.airspeed
 }
 
-/// `Some(None)` when absent, `Some(Some(limits))` when valid, `None` (and a field error) otherwise.
-fn climb_limits(dto: Option<ClimbLimitsDto>, errors: &mut Vec<FieldError>) -> Option<Option<ClimbLimits>> {
-    let Some(dto) = dto else { return Some(None) };
-    match ClimbLimits::new(dto.min, dto.max) {
-        Ok(limits) => Some(Some(limits)),
-        Err(e) => {
-            let pointer = if (-std::f64::consts::FRAC_PI_2..=0.0).contains(&dto.min) { "max" } else { "min" };
-            errors.push(FieldError {
-                pointer: format!("/climb_angle_limits/{pointer}"),
-                detail: e.to_string(),
-            });
-            None
-        }
-    }
+/// The limits a request gave (none set for absent ones), or `None` and a field error for each
+/// invalid one.
+fn flight_limits(
+    climb: Option<ClimbLimitsDto>,
+    altitude: Option<AltitudeLimitsDto>,
+    errors: &mut Vec<FieldError>,
+) -> Option<FlightLimits> {
+    let before = errors.len();
+    let climb = climb.and_then(|dto| {
+        ClimbLimits::new(dto.min, dto.max)
+            .map_err(|e| {
+                let pointer =
+                    if (-std::f64::consts::FRAC_PI_2..=0.0).contains(&dto.min) { "max" } else { "min" };
+                errors.push(FieldError {
+                    pointer: format!("/climb_angle_limits/{pointer}"),
+                    detail: e.to_string(),
+                });
+            })
+            .ok()
+    });
+    let altitude = altitude.and_then(|dto| {
+        AltitudeLimits::new(dto.min, dto.max)
+            .map_err(|e| {
+                let pointer = if dto.min.is_finite() { "max" } else { "min" };
+                errors.push(FieldError {
+                    pointer: format!("/altitude_limits/{pointer}"),
+                    detail: e.to_string(),
+                });
+            })
+            .ok()
+    });
+    (errors.len() == before).then_some(FlightLimits { climb, altitude })
 }
 
 /// `sample_step` if absent or a finite positive number of metres; otherwise a field error.

@@ -17,10 +17,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use nalgebra::{Unit, Vector3};
 
 use crate::deadline::{Deadline, Stopped};
-use crate::model::{ClimbLimits, End, ModelError, Pose, Problem, Vehicle};
+use crate::model::{End, FlightLimits, ModelError, Pose, Problem, Vehicle};
 
 pub use route::{Leg, Route, RouteError, RouteOptions, route};
-pub use table::{Table, table};
+pub use table::{Table, table, table_of};
 
 /// A waypoint: a position, and a direction unless the route may choose it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,7 +57,7 @@ impl LegError {
 pub struct Mission {
     waypoints: Vec<Waypoint>,
     vehicle: Vehicle,
-    climb_limits: Option<ClimbLimits>,
+    limits: FlightLimits,
 }
 
 /// A direction for checking what does not depend on directions.
@@ -83,18 +83,23 @@ impl Mission {
                     .map(|error| LegError { leg, error })
             })
             .collect();
-        if errors.is_empty() { Ok(Self { waypoints, vehicle, climb_limits: None }) } else { Err(errors) }
+        if errors.is_empty() {
+            Ok(Self { waypoints, vehicle, limits: FlightLimits::default() })
+        } else {
+            Err(errors)
+        }
     }
 
-    /// The same mission flown within `limits`: every leg is the shortest candidate whose climb angle
-    /// stays within them (a direction outside them makes every leg through it infeasible).
-    pub fn with_climb_limits(self, limits: Option<ClimbLimits>) -> Self {
-        Self { climb_limits: limits, ..self }
+    /// The same mission flown within `limits`: every leg is the shortest candidate whose climb
+    /// angles and altitudes stay within them (a direction outside the climb limits, or a waypoint
+    /// outside the altitude limits, makes every leg through it infeasible).
+    pub fn with_limits(self, limits: FlightLimits) -> Self {
+        Self { limits, ..self }
     }
 
-    /// The climb-angle limits, if any.
-    pub fn climb_limits(&self) -> Option<ClimbLimits> {
-        self.climb_limits
+    /// The limits every leg keeps to.
+    pub fn limits(&self) -> FlightLimits {
+        self.limits
     }
 
     /// The waypoints, in order.
@@ -121,23 +126,23 @@ impl Mission {
     }
 }
 
-/// The work of one mission request: its deadline, the climb limits its legs keep, and how many
+/// The work of one mission request: its deadline, the limits its legs keep to, and how many
 /// plans it has made.
 #[derive(Debug)]
 pub(crate) struct Work<'a> {
     deadline: &'a Deadline,
-    limits: Option<ClimbLimits>,
+    limits: FlightLimits,
     plans: AtomicUsize,
 }
 
 impl<'a> Work<'a> {
-    pub fn new(deadline: &'a Deadline, limits: Option<ClimbLimits>) -> Self {
+    pub fn new(deadline: &'a Deadline, limits: FlightLimits) -> Self {
         Self { deadline, limits, plans: AtomicUsize::new(0) }
     }
 
     /// The candidate a leg flies: the shortest found within the limits.
     pub fn optimal(&self, plan: &crate::solver::Plan) -> Option<crate::solver::CscType> {
-        crate::path::optimal_within(plan, self.limits.as_ref())
+        crate::path::optimal_within(plan, &self.limits)
     }
 
     /// Plans `problem` under the deadline (checked first, and inside the plan).

@@ -129,7 +129,7 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
 /// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
 /// [`RouteError::Stopped`] when `deadline` passes.
 pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
-    let work = Work::new(deadline, mission.climb_limits());
+    let work = Work::new(deadline, mission.limits());
     let mut directions = layered_search(mission, options, &work)?;
     if options.refine {
         refine(mission, options, &work, &mut directions)?;

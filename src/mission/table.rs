@@ -5,34 +5,53 @@ use rayon::prelude::*;
 
 use super::Work;
 use crate::deadline::{Deadline, Stopped};
-use crate::model::{Pose, Problem, Vehicle};
+use crate::model::{FlightLimits, Pose, Problem, Vehicle};
 use crate::solver::CscType;
 
 /// One cell: the optimal length from pose `i` to pose `j` and its type.
 pub type Cell = Option<(f64, CscType)>;
 
-/// An `n x n` table, row `i` from pose `i`.
+/// A table: row `a` from pose `sources[a]`, column `b` to pose `destinations[b]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
-    /// `cells[i][j]`: what `/v1/plan` gives as optimal from pose `i` to pose `j`; `None` on the
-    /// diagonal, for pairs that are not a valid problem (no farther apart than `4 r_v`, farther
-    /// than `1e7 r_v`), and where no type exists.
+    /// `cells[a][b]`: what `/v1/plan` gives as optimal from pose `sources[a]` to pose
+    /// `destinations[b]`; `None` from a pose to itself, for pairs that are not a valid problem (no
+    /// farther apart than `4 r_v`, farther than `1e7 r_v`), and where no type exists.
     pub cells: Vec<Vec<Cell>>,
-    /// How many plans it took: one per ordered pair that is a valid problem.
+    /// How many plans it took: one per cell that is a valid problem.
     pub plans: usize,
 }
 
-/// The table of `poses` for `vehicle`, one plan per ordered pair, in parallel.
+/// The `n x n` table of `poses` for `vehicle`, one plan per ordered pair, in parallel.
 ///
 /// # Errors
 /// [`Stopped`] when `deadline` passes.
 pub fn table(poses: &[Pose], vehicle: &Vehicle, deadline: &Deadline) -> Result<Table, Stopped> {
-    let n = poses.len();
-    let work = Work::new(deadline, None);
-    let flat = (0..n * n)
+    let all: Vec<usize> = (0..poses.len()).collect();
+    table_of(poses, &all, &all, vehicle, deadline)
+}
+
+/// The rows `sources` and columns `destinations` (indices into `poses`) of the table of `poses`,
+/// one plan per cell, in parallel: every cell is the full table's cell, to the bit.
+///
+/// # Errors
+/// [`Stopped`] when `deadline` passes.
+///
+/// # Panics
+/// If an index is out of range (the validator refuses such requests).
+pub fn table_of(
+    poses: &[Pose],
+    sources: &[usize],
+    destinations: &[usize],
+    vehicle: &Vehicle,
+    deadline: &Deadline,
+) -> Result<Table, Stopped> {
+    let columns = destinations.len();
+    let work = Work::new(deadline, FlightLimits::default());
+    let flat = (0..sources.len() * columns)
         .into_par_iter()
         .map(|k| {
-            let (i, j) = (k / n, k % n);
+            let (i, j) = (sources[k / columns], destinations[k % columns]);
             if i == j {
                 return Ok(None);
             }
@@ -40,5 +59,5 @@ pub fn table(poses: &[Pose], vehicle: &Vehicle, deadline: &Deadline) -> Result<T
             Ok(work.plan(&problem)?.optimal_path().map(|p| (p.length, p.kind)))
         })
         .collect::<Result<Vec<Cell>, Stopped>>()?;
-    Ok(Table { cells: flat.chunks(n.max(1)).map(<[Cell]>::to_vec).collect(), plans: work.plans() })
+    Ok(Table { cells: flat.chunks(columns.max(1)).map(<[Cell]>::to_vec).collect(), plans: work.plans() })
 }

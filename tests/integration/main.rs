@@ -12,6 +12,7 @@ mod http_ops;
 mod http_plan;
 mod http_socket;
 mod layout;
+mod limits;
 mod readme;
 mod reference;
 mod solver_degenerate;

@@ -4,7 +4,10 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::{CandidateDto, CandidateId, ClimbLimitsDto, OriginDto, PoseDto, TurnRadiusDto, Vec3, VehicleDto};
+use super::{
+    AltitudeLimitsDto, CandidateDto, CandidateId, ClimbLimitsDto, OriginDto, PoseDto, TurnRadiusDto, Vec3,
+    VehicleDto,
+};
 
 /// A waypoint of a route: a position, and optionally the flight direction through it.
 #[derive(Debug, Clone, Deserialize, ToSchema)]
@@ -47,6 +50,10 @@ pub struct RouteRequest {
     /// are chosen within them.
     #[serde(default)]
     pub climb_angle_limits: Option<ClimbLimitsDto>,
+    /// If given, every leg flies the shortest candidate whose altitude stays within the limits
+    /// everywhere, and free directions are chosen within them.
+    #[serde(default)]
+    pub altitude_limits: Option<AltitudeLimitsDto>,
     /// As for `/v1/plan`: the WGS-84 origin of the local frame.
     #[serde(default)]
     pub origin: Option<OriginDto>,
@@ -101,6 +108,9 @@ pub struct RouteSampleDto {
 pub struct RouteResponse {
     /// Total length, metres: the legs' lengths added up.
     pub length: f64,
+    /// Only with a known airspeed: total time, seconds, the legs' durations added up.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
     /// One unit direction per waypoint: the one given, or the one chosen.
     pub directions: Vec<Vec3>,
     /// One per consecutive pair of waypoints, in order.
@@ -125,21 +135,36 @@ pub struct RouteResponse {
     "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
 }))]
 pub struct TableRequest {
-    /// At least one pose; `n x n` must not exceed the service's `--max-table-cells` (default
-    /// 10000, so 100 poses).
+    /// At least one pose.
     pub poses: Vec<PoseDto>,
     /// The vehicle.
     pub vehicle: VehicleDto,
+    /// The rows: indices into `poses` (repeats allowed), in the order the table lists them.
+    /// Default: every pose. `len(sources) x len(destinations)` must not exceed the service's
+    /// `--max-table-cells` (default 10000). Rows, like OSRM's `sources`, are what a client splits
+    /// a large table by.
+    #[serde(default)]
+    #[schema(min_items = 1, example = json!([0, 2]))]
+    pub sources: Option<Vec<usize>>,
+    /// The columns: indices into `poses` (repeats allowed). Default: every pose.
+    #[serde(default)]
+    #[schema(min_items = 1, example = json!([1]))]
+    pub destinations: Option<Vec<usize>>,
 }
 
 /// Optimal lengths between every ordered pair of poses.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct TableResponse {
-    /// `lengths[i][j]`: the optimal length `/v1/plan` gives from pose `i` to pose `j`, metres;
-    /// null on the diagonal, for pairs no farther apart than `4 r_v` (or farther than `1e7 r_v`),
-    /// and where no candidate type exists.
+    /// `lengths[a][b]`: the optimal length `/v1/plan` gives from pose `sources[a]` to pose
+    /// `destinations[b]` (from pose `a` to pose `b` without them), metres; null from a pose to
+    /// itself, for pairs no farther apart than `4 r_v` (or farther than `1e7 r_v`), and where no
+    /// candidate type exists.
     pub lengths: Vec<Vec<Option<f64>>>,
-    /// `optimal[i][j]`: the type of that path; null exactly where `lengths[i][j]` is.
+    /// Only with a known airspeed: `durations[a][b]`, the time to fly that path, seconds; null
+    /// exactly where `lengths[a][b]` is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub durations: Option<Vec<Vec<Option<f64>>>>,
+    /// `optimal[a][b]`: the type of that path; null exactly where `lengths[a][b]` is.
     pub optimal: Vec<Vec<Option<CandidateId>>>,
     /// The vehicle's minimum turn radii.
     pub turn_radius: TurnRadiusDto,

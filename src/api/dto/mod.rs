@@ -154,9 +154,15 @@ pub struct PlanRequest {
     #[schema(exclusive_minimum = 0.0, example = 10.0)]
     pub sample_step: Option<f64>,
     /// If given, each found candidate carries `within_limits`, and `optimal` is the shortest found
-    /// candidate whose climb angle stays within the limits everywhere.
+    /// candidate whose climb angle stays within the limits everywhere (and its altitude within
+    /// `altitude_limits`, when given).
     #[serde(default)]
     pub climb_angle_limits: Option<ClimbLimitsDto>,
+    /// If given, each found candidate carries `within_limits`, and `optimal` is the shortest found
+    /// candidate whose altitude (local `z`) stays within the limits everywhere (and its climb
+    /// angle within `climb_angle_limits`, when given).
+    #[serde(default)]
+    pub altitude_limits: Option<AltitudeLimitsDto>,
     /// If given, the local frame is east-north-up at this WGS-84 point, samples carry `geodetic`,
     /// and the geodetic formats (`?format=geojson|kml|qgc|wpl`) are available.
     #[serde(default)]
@@ -202,6 +208,30 @@ pub struct ClimbLimitsDto {
     pub min: f64,
     /// Steepest climb allowed, radians, in `[0, pi/2]`.
     #[schema(minimum = 0.0, maximum = 1.5707963267948966, example = 0.35)]
+    pub max: f64,
+}
+
+/// Bounds on the altitude (local `z`, metres; above the tangent plane with an `origin`) anywhere
+/// along a path: a floor and a ceiling.
+#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(as = AltitudeLimits)]
+pub struct AltitudeLimitsDto {
+    /// Floor, metres of local `z`; at most `max`.
+    #[schema(example = 0.0)]
+    pub min: f64,
+    /// Ceiling, metres of local `z`.
+    #[schema(example = 120.0)]
+    pub max: f64,
+}
+
+/// The lowest and highest altitude (local `z`) along a path, exact (not sampled).
+#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
+#[schema(as = AltitudeRange)]
+pub struct AltitudeRangeDto {
+    /// Lowest point, metres of local `z`.
+    pub min: f64,
+    /// Highest point, metres of local `z`.
     pub max: f64,
 }
 
@@ -341,10 +371,14 @@ pub struct CandidateDto {
     /// The lowest and highest climb angle along the path, exact.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub climb_angle: Option<ClimbRangeDto>,
+    /// The lowest and highest altitude (local `z`) along the path, exact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub altitude: Option<AltitudeRangeDto>,
     /// Only with a known airspeed: time to fly the path, seconds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    /// Only with `climb_angle_limits` or `altitude_limits`: whether the climb angle and the
+    /// altitude stay within them everywhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub within_limits: Option<bool>,
     /// The initial arc, from the start pose to `P1`.
@@ -425,9 +459,12 @@ pub struct FoundCandidate {
     pub length: f64,
     /// The lowest and highest climb angle along the path, exact.
     pub climb_angle: ClimbRangeDto,
+    /// The lowest and highest altitude (local `z`) along the path, exact.
+    pub altitude: AltitudeRangeDto,
     /// Only with a known airspeed: time to fly the path, seconds.
     pub duration: Option<f64>,
-    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    /// Only with `climb_angle_limits` or `altitude_limits`: whether the climb angle and the
+    /// altitude stay within them everywhere.
     pub within_limits: Option<bool>,
     /// The initial arc, from the start pose to `P1`.
     pub initial_turn: ArcDto,
@@ -454,10 +491,13 @@ pub struct RootDto {
     pub length: f64,
     /// The lowest and highest climb angle along the path, exact.
     pub climb_angle: ClimbRangeDto,
+    /// The lowest and highest altitude (local `z`) along the path, exact.
+    pub altitude: AltitudeRangeDto,
     /// Only with a known airspeed: time to fly the path, seconds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// Only with `climb_angle_limits`: whether the climb angle stays within them everywhere.
+    /// Only with `climb_angle_limits` or `altitude_limits`: whether the climb angle and the
+    /// altitude stay within them everywhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub within_limits: Option<bool>,
     /// The initial arc, from the start pose to `P1`.
@@ -497,6 +537,7 @@ impl CandidateDto {
             found: false,
             length: None,
             climb_angle: None,
+            altitude: None,
             duration: None,
             within_limits: None,
             initial_turn: None,

@@ -4,6 +4,10 @@
 //! [`Problem`] that exists is one the solver can always work on (finite, normalised directions,
 //! a physically meaningful vehicle, start and goal far enough apart).
 
+mod limits;
+
+pub use limits::{AltitudeLimits, ClimbLimits, FlightLimits};
+
 use nalgebra::{Unit, Vector3};
 use thiserror::Error;
 
@@ -127,6 +131,14 @@ pub enum ModelError {
         /// Given steepest descent.
         min: f64,
         /// Given steepest climb.
+        max: f64,
+    },
+    /// Altitude limits must be finite metres with `min <= max`.
+    #[error("altitude_limits must be finite metres with min <= max, got min {min}, max {max}")]
+    AltitudeLimits {
+        /// Given floor.
+        min: f64,
+        /// Given ceiling.
         max: f64,
     },
     /// Start and goal fail the existence check `|Xf - X0| > 4 r_v`.
@@ -404,34 +416,6 @@ pub fn out_of_range(position: &Vector3<f64>) -> Option<f64> {
 /// The largest coordinate of `position` in magnitude if it is beyond `limit`.
 fn beyond(position: &Vector3<f64>, limit: f64) -> Option<f64> {
     position.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).filter(|c| c.abs() > limit)
-}
-
-/// Bounds on the climb angle (the angle of the flight direction above the horizontal, radians) that
-/// a path may reach anywhere along it: `-pi/2 <= min <= 0 <= max <= pi/2`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClimbLimits {
-    min: f64,
-    max: f64,
-}
-
-impl ClimbLimits {
-    /// Limits from a steepest descent `min <= 0` and a steepest climb `max >= 0`, radians.
-    ///
-    /// # Errors
-    /// [`ModelError::ClimbLimits`] unless both are finite with `-pi/2 <= min <= 0 <= max <= pi/2`.
-    pub fn new(min: f64, max: f64) -> Result<Self, ModelError> {
-        let quarter = std::f64::consts::FRAC_PI_2;
-        if (-quarter..=0.0).contains(&min) && (0.0..=quarter).contains(&max) {
-            Ok(Self { min, max })
-        } else {
-            Err(ModelError::ClimbLimits { min, max })
-        }
-    }
-
-    /// Whether climb angles from `lowest` to `highest` stay within the limits (inclusive).
-    pub fn allow(&self, lowest: f64, highest: f64) -> bool {
-        lowest >= self.min && highest <= self.max
-    }
 }
 
 /// The WGS-84 point at the local frame's origin: the frame is then east-north-up on the tangent
