@@ -22,7 +22,9 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use csc3d::deadline::Deadline;
 use csc3d::mission::{Mission, RouteOptions, Waypoint, route, table};
+use csc3d::model::Wind;
 use csc3d::model::{Pose, Problem, Vehicle};
+use csc3d::solver::wind::plan_in_wind;
 use csc3d::solver::{plan, plan_until};
 use dubins_paths::f64::{DubinsPath, PosRot};
 use nalgebra::{Unit, Vector3};
@@ -131,6 +133,28 @@ fn benches(c: &mut Criterion) {
     bench_cycle(&mut group, "reference_mean", &problems);
     bench_cycle(&mut group, "near_collinear_mean", &family_problems("nearcoll"));
     bench_cycle(&mut group, "uturn_mean", &family_problems("uturn"));
+    // 100 fixture problems, each with a wind of up to 0.7 times its airspeed in any direction
+    // (seed 7): the minimum-time search over the flight time.
+    let mut rng = families::Rng(7);
+    let winds: Vec<(Problem, Wind)> = problems
+        .iter()
+        .take(FAMILY_CASES)
+        .map(|p| {
+            let airspeed = p.vehicle().airspeed();
+            (
+                *p,
+                Wind::new(rng.unit() * airspeed * rng.range(0.0, 0.7), airspeed).expect("below the airspeed"),
+            )
+        })
+        .collect();
+    let mut next = 0;
+    group.bench_function("wind_mean", |b| {
+        b.iter(|| {
+            let (p, w) = &winds[next];
+            next = (next + 1) % winds.len();
+            plan_in_wind(black_box(p), black_box(w), &Deadline::never()).unwrap()
+        })
+    });
     group.finish();
 
     let r_h = figure4.vehicle().horizontal_radius();

@@ -179,6 +179,10 @@ fn candidate(out: &mut Out, c: &CandidateDto) {
     if let Some(within) = c.within_limits {
         out.raw(if within { ",\"within_limits\":true" } else { ",\"within_limits\":false" });
     }
+    if let Some(g) = &c.virtual_goal {
+        out.raw(",\"virtual_goal\":");
+        out.vec3(g);
+    }
     if let Some(a) = &c.initial_turn {
         out.raw(",\"initial_turn\":");
         arc(out, a, Point::Start, Point::P1);
@@ -255,6 +259,10 @@ fn sample(out: &mut Out, s: &SampleDto) {
     out.vec3(&s.position);
     out.raw(",\"direction\":");
     out.vec3(&s.direction);
+    if let Some(g) = &s.ground_velocity {
+        out.raw(",\"ground_velocity\":");
+        out.vec3(g);
+    }
     out.raw(",\"climb_angle\":");
     out.number(s.climb_angle);
     if let Some(g) = &s.geodetic {
@@ -273,6 +281,10 @@ fn verification(out: &mut Out, v: &VerificationDto) {
     out.number(v.radius_error);
     out.raw(",\"length_error\":");
     out.number(v.length_error);
+    if let Some(e) = v.ground_position_error {
+        out.raw(",\"ground_position_error\":");
+        out.number(e);
+    }
     out.raw("}");
 }
 
@@ -310,6 +322,7 @@ mod tests {
                 CandidateId::Csc4 => Some(false),
                 _ => None,
             },
+            virtual_goal: matches!(id, CandidateId::Csc2).then_some(Vec3([66.219955302937, 400.0, 500.0])),
             initial_turn: Some(arc_dto(1.5)),
             straight: Some(StraightDto {
                 start: Vec3([1.0, 2.0, 3.0]),
@@ -324,6 +337,7 @@ mod tests {
                 direction_error: 0.0,
                 radius_error: 2.842170943040401e-14,
                 length_error: 1.1368683772161603e-13,
+                ground_position_error: (!matches!(id, CandidateId::Csc4)).then_some(5.684341886080802e-14),
             }),
             roots: None,
             reason: None,
@@ -356,6 +370,7 @@ mod tests {
                 t: (i != 1).then(|| f64::from(i) / 15.0),
                 position: Vec3([f64::from(i), 1e-9, -1e9]),
                 direction: Vec3([1.0, 0.0, -0.0]),
+                ground_velocity: (i == 1).then_some(Vec3([15.0, -0.0, 2.5e-8])),
                 climb_angle: -0.0,
                 geodetic: (i == 2).then_some([47.397742, 8.545594, 488.00000000000006]),
             })

@@ -163,6 +163,7 @@ impl Metrics {
                     let reason = match why {
                         NoSolution::NoRoot => "no-root",
                         NoSolution::Unverified(_) => "unverified",
+                        NoSolution::NoArrival => "no-arrival",
                     };
                     self.not_found.get_or_create(&NotFoundLabels { r#type, reason }).inc()
                 }

@@ -69,7 +69,9 @@ pub(super) async fn plan(
 /// flood the costliest plans (`scripts/hostile.py flood`). A request with samples or an export can
 /// write tens of thousands of points, so it goes to the pool, under `--plan-queue`.
 fn runs_inline(req: &PlanRequest, format: Format) -> bool {
-    format == Format::Json && req.sample_step.is_none()
+    // A plan in a wind is dozens of still-air plans (the search over the flight time).
+    let calm = req.wind.as_ref().is_none_or(|w| w.0 == [0.0; 3]);
+    format == Format::Json && req.sample_step.is_none() && calm
 }
 
 /// The body of a `/v1/plan` response in `format`: validation, the solve under `deadline` and the
@@ -84,6 +86,21 @@ pub fn plan_body(
 ) -> Result<Vec<u8>, ApiError> {
     let input = PlanInput::try_from(req)?;
     let started = std::time::Instant::now();
+    if let Some(wind) = input.wind {
+        if format != Format::Json {
+            return Err(ApiError::field(
+                "/wind",
+                "exports of a plan in a wind are not available yet: ask for JSON",
+            ));
+        }
+        let in_wind = crate::solver::wind::plan_in_wind(&input.problem, &wind, deadline)
+            .map_err(|_| ApiError::Timeout)?;
+        metrics.observe_plan(&in_wind.plan, started.elapsed());
+        if let Some(step) = input.sample_step {
+            response::check_sample_count(&in_wind.plan, step, limits.max_samples)?;
+        }
+        return Ok(response::wind_plan_response(&input, &in_wind).to_json());
+    }
     let (plan, roots) = if input.all_roots {
         let (plan, roots) =
             crate::solver::plan_with_roots_until(&input.problem, deadline).map_err(|_| ApiError::Timeout)?;

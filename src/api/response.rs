@@ -9,8 +9,9 @@ use super::error::ApiError;
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
-use crate::model::{FlightLimits, Origin, Vehicle};
+use crate::model::{FlightLimits, Origin, Pose, Problem, Vehicle};
 use crate::path::{altitude_range, climb_range, optimal_within, sample, within};
+use crate::solver::wind::WindPlan;
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan, Roots};
 
 impl From<CscType> for CandidateId {
@@ -85,6 +86,23 @@ pub fn no_optimal_reason(plan: &Plan) -> &'static str {
 
 /// The response for `plan` of `input`, with each found type's `roots` when given.
 pub fn plan_response(input: &PlanInput, plan: &Plan, roots: Option<&Roots>) -> PlanResponse {
+    response_of(input, plan, roots, None)
+}
+
+/// The response for a plan in a wind: [`plan_response`] of its air paths, and what the wind adds.
+/// Each found candidate's geometry is its air path; it adds `virtual_goal` and
+/// `verification.ground_position_error`, and its samples are over the ground: the air path's
+/// point at `s`, moved by the wind over `t = s / airspeed`, with `ground_velocity`.
+pub fn wind_plan_response(input: &PlanInput, in_wind: &WindPlan) -> PlanResponse {
+    response_of(input, &in_wind.plan, None, Some(in_wind))
+}
+
+fn response_of(
+    input: &PlanInput,
+    plan: &Plan,
+    roots: Option<&Roots>,
+    in_wind: Option<&WindPlan>,
+) -> PlanResponse {
     let problem = &input.problem;
     let flight = Flight { airspeed: input.airspeed, limits: input.limits, origin: input.export.origin };
     let candidates = plan
@@ -96,16 +114,40 @@ pub fn plan_response(input: &PlanInput, plan: &Plan, roots: Option<&Roots>) -> P
                 Candidate::Found(path) => {
                     let mut dto = found_candidate(path, &flight);
                     dto.roots = roots.map(|r| r.of(kind).iter().map(|p| root_dto(p, &flight)).collect());
+                    // The air path's own problem: to its virtual goal in a wind.
+                    let arrival = in_wind.and_then(|w| w.arrivals[kind.index()]);
+                    let wind = input.wind.map_or_else(nalgebra::Vector3::zeros, |w| w.velocity());
+                    let air_problem = arrival.map(|a| {
+                        let goal = Pose { position: a.virtual_goal, direction: problem.goal().direction };
+                        Problem::new(*problem.start(), goal, *problem.vehicle())
+                            .expect("the search planned it")
+                    });
+                    if let Some(a) = arrival {
+                        dto.virtual_goal = Some(a.virtual_goal.into());
+                        if let Some(v) = dto.verification.as_mut() {
+                            v.ground_position_error = Some(a.ground_position_error);
+                        }
+                    }
                     dto.samples = input.sample_step.map(|step| {
-                        sample(path, problem, step)
+                        sample(path, air_problem.as_ref().unwrap_or(problem), step)
                             .into_iter()
-                            .map(|p| SampleDto {
-                                s: p.s,
-                                t: flight.time(p.s),
-                                position: p.position.into(),
-                                direction: p.direction.into(),
-                                climb_angle: p.climb_angle(),
-                                geodetic: flight.geodetic(&p.position),
+                            .map(|p| {
+                                let (position, ground_velocity) = match (arrival, input.airspeed) {
+                                    (Some(_), Some(va)) => (
+                                        p.position + wind * (p.s / va),
+                                        Some((p.direction * va + wind).into()),
+                                    ),
+                                    _ => (p.position, None),
+                                };
+                                SampleDto {
+                                    s: p.s,
+                                    t: flight.time(p.s),
+                                    position: position.into(),
+                                    direction: p.direction.into(),
+                                    ground_velocity,
+                                    climb_angle: p.climb_angle(),
+                                    geodetic: flight.geodetic(&position),
+                                }
                             })
                             .collect()
                     });
@@ -156,6 +198,7 @@ pub fn found_candidate(path: &CscPath, flight: &Flight) -> CandidateDto {
         direction_error: path.verification.direction_error,
         radius_error: path.verification.radius_error,
         length_error: path.verification.length_error,
+        ground_position_error: None,
     });
     dto
 }

@@ -6,14 +6,14 @@
 use nalgebra::Vector3;
 
 use super::dto::{
-    AltitudeLimitsDto, ClimbLimitsDto, FieldError, OriginDto, PlanRequest, PoseDto, RouteRequest,
-    TableRequest, Vec3, VehicleDto,
+    AltitudeLimitsDto, ClimbLimitsDto, DirectionFrameDto, FieldError, OriginDto, PlanRequest, PoseDto,
+    RouteRequest, TableRequest, Vec3, VehicleDto,
 };
 use super::error::ApiError;
 use crate::mission::{Mission, Waypoint};
 use crate::model::{
     AltitudeLimits, ClimbLimits, End, FlightLimits, MAX_COORDINATE, ModelError, Origin, Pose, Problem,
-    STANDARD_GRAVITY, Vehicle, out_of_range, unit_direction,
+    STANDARD_GRAVITY, Vehicle, Wind, out_of_range, unit_direction,
 };
 
 /// A validated planning request.
@@ -31,6 +31,8 @@ pub struct PlanInput {
     pub export: ExportInput,
     /// Whether every distinct verified root of each type was asked for.
     pub all_roots: bool,
+    /// The wind, when the request gave one that is not zero.
+    pub wind: Option<Wind>,
 }
 
 /// Default `chord_tolerance`, metres.
@@ -80,11 +82,25 @@ impl TryFrom<PlanRequest> for PlanInput {
         let sample_step = sample_step(req.sample_step, &mut errors);
         let limits = flight_limits(req.climb_angle_limits, req.altitude_limits, &mut errors);
         let export = export_input(req.origin, req.chord_tolerance, &mut errors);
-        let (Some(start), Some(goal), Some(vehicle), Some(limits)) = (start, goal, vehicle, limits) else {
+        let wind = wind(req.wind.as_ref(), known_airspeed(&req.vehicle), &mut errors);
+        if wind.is_some_and(|w| w.is_some()) && req.all_roots {
+            errors.push(FieldError {
+                pointer: "/all_roots".into(),
+                detail: "all_roots is not available in a wind".into(),
+            });
+        }
+        let (Some(mut start), Some(mut goal), Some(vehicle), Some(limits), Some(wind)) =
+            (start, goal, vehicle, limits, wind)
+        else {
             return Err(ApiError::Invalid(errors));
         };
         if !errors.is_empty() {
             return Err(ApiError::Invalid(errors));
+        }
+        // Ground courses become the air directions that fly them.
+        if let (Some(DirectionFrameDto::Ground), Some(w)) = (req.direction_frame, wind) {
+            start.direction = w.air_direction(&start.direction);
+            goal.direction = w.air_direction(&goal.direction);
         }
         let problem = Problem::new(start, goal, vehicle).map_err(|e| match e {
             ModelError::TooClose { distance, min_distance } => {
@@ -102,6 +118,7 @@ impl TryFrom<PlanRequest> for PlanInput {
             limits,
             export,
             all_roots: req.all_roots,
+            wind,
         })
     }
 }
@@ -299,6 +316,29 @@ fn direction_detail(e: &ModelError) -> String {
 /// The airspeed a request gave (the performance form always does; the radii form may).
 fn known_airspeed(dto: &VehicleDto) -> Option<f64> {
     dto.airspeed
+}
+
+/// The wind a request gave: `Some(None)` when absent or zero (still air), `Some(Some(wind))` when
+/// valid, `None` and a field error otherwise (no airspeed to fly it at, at `/vehicle/airspeed`;
+/// not below the airspeed, at `/wind`).
+fn wind(dto: Option<&Vec3>, airspeed: Option<f64>, errors: &mut Vec<FieldError>) -> Option<Option<Wind>> {
+    let Some(velocity) = dto.map(|w| Vector3::from(w.0)).filter(|w| *w != Vector3::zeros()) else {
+        return Some(None);
+    };
+    let Some(airspeed) = airspeed else {
+        errors.push(FieldError {
+            pointer: "/vehicle/airspeed".into(),
+            detail: "a wind needs the airspeed: give the performance form of the vehicle, or airspeed with the radii".into(),
+        });
+        return None;
+    };
+    match Wind::new(velocity, airspeed) {
+        Ok(wind) => Some(Some(wind)),
+        Err(e) => {
+            errors.push(FieldError { pointer: "/wind".into(), detail: e.to_string() });
+            None
+        }
+    }
 }
 
 /// The limits a request gave (none set for absent ones), or `None` and a field error for each

@@ -5,8 +5,10 @@
 //! a physically meaningful vehicle, start and goal far enough apart).
 
 mod limits;
+mod wind;
 
 pub use limits::{AltitudeLimits, ClimbLimits, FlightLimits};
+pub use wind::Wind;
 
 use nalgebra::{Unit, Vector3};
 use thiserror::Error;
@@ -132,6 +134,16 @@ pub enum ModelError {
         min: f64,
         /// Given steepest climb.
         max: f64,
+    },
+    /// A wind must be finite and slower than the airspeed.
+    #[error(
+        "the wind's speed {speed} m/s must be below the airspeed {airspeed} m/s (some goals could never be reached)"
+    )]
+    Wind {
+        /// `|w|`, m/s.
+        speed: f64,
+        /// The airspeed, m/s.
+        airspeed: f64,
     },
     /// Altitude limits must be finite metres with `min <= max`.
     #[error("altitude_limits must be finite metres with min <= max, got min {min}, max {max}")]

@@ -54,6 +54,7 @@ mod geometry;
 mod seed;
 mod trig;
 pub mod verify;
+pub mod wind;
 
 use std::f64::consts::{PI, TAU};
 use std::fmt;
@@ -132,7 +133,8 @@ impl CscType {
         }
     }
 
-    fn index(self) -> usize {
+    /// Position in the order CSC1..CSC4, 0 to 3.
+    pub fn index(self) -> usize {
         self as usize
     }
 }
@@ -246,6 +248,9 @@ pub enum NoSolution {
     NoRoot,
     /// Roots were found but none passed geometric verification (the first failure is kept).
     Unverified(VerifyError),
+    /// In a wind: no path of this type reaches the goal (its air length never meets `V T` on a
+    /// continuous branch, [`wind`]).
+    NoArrival,
 }
 
 impl fmt::Display for NoSolution {
@@ -255,6 +260,7 @@ impl fmt::Display for NoSolution {
             Self::Unverified(e) => {
                 write!(f, "the only tangent lines found fail geometric verification ({e})")
             }
+            Self::NoArrival => f.write_str("no path of this type reaches the goal in this wind"),
         }
     }
 }

@@ -23,3 +23,4 @@ mod solver_roots;
 mod solver_translation;
 mod solver_verifier;
 mod viewer;
+mod wind;

@@ -1,16 +1,17 @@
 //! Wire types of the HTTP API (docs/api.md), with their OpenAPI schemas; those of the missions are
-//! in [`missions`].
+//! in [`missions`], those of flight conditions and flight data (limits, ranges, the origin) in
+//! [`flight`].
 //!
 //! Request DTOs only describe JSON; they become domain types in [`super::validate`]. Response DTOs
 //! are built from the solver's domain result and carry nothing the solver did not compute.
 
-// ClimbLimitsDto's schema bounds are pi/2 written out (utoipa's attributes take literals, and the
-// lint cannot be allowed on the derive's generated impl alone).
-#![allow(clippy::approx_constant)]
-
+mod flight;
 mod missions;
 
 pub use crate::problem::{FieldError, ProblemDetails};
+pub use flight::{
+    AltitudeLimitsDto, AltitudeRangeDto, ClimbLimitsDto, ClimbRangeDto, DirectionFrameDto, OriginDto,
+};
 pub use missions::{
     LegDto, RouteRequest, RouteResponse, RouteSampleDto, TableRequest, TableResponse, WaypointDto,
 };
@@ -163,6 +164,19 @@ pub struct PlanRequest {
     /// angle within `climb_angle_limits`, when given).
     #[serde(default)]
     pub altitude_limits: Option<AltitudeLimitsDto>,
+    /// A uniform wind `[wx, wy, wz]`, m/s in the local frame: each candidate is then the
+    /// minimum-time path of its type that reaches the goal over the ground (its geometry is the
+    /// air path, `duration` its flight time, `virtual_goal` where it ends in the air mass), and
+    /// `optimal` is the fastest. Needs the airspeed (the performance form, or `airspeed` with the
+    /// radii), and `|wind|` below it. Absent or zero: still air, the response unchanged.
+    #[serde(default)]
+    pub wind: Option<Vec3>,
+    /// How `start.direction` and `goal.direction` are given: `air` (default), the airframe's
+    /// direction through the air, or `ground`, the direction of the velocity over the ground,
+    /// which a wind makes differ (converted to the air direction whose ground velocity points
+    /// along it).
+    #[serde(default)]
+    pub direction_frame: Option<DirectionFrameDto>,
     /// If given, the local frame is east-north-up at this WGS-84 point, samples carry `geodetic`,
     /// and the geodetic formats (`?format=geojson|kml|qgc|wpl`) are available.
     #[serde(default)]
@@ -179,70 +193,6 @@ pub struct PlanRequest {
     #[serde(default)]
     #[schema(default = false)]
     pub all_roots: bool,
-}
-
-/// A WGS-84 point: the origin of the local east-north-up frame. `up` is the ellipsoid's normal at
-/// the origin, not altitude: 10 km away, the plane z = 0 is about 8 m above the ellipsoid.
-#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(as = Origin)]
-pub struct OriginDto {
-    /// Latitude, degrees north, in `[-90, 90]`.
-    #[schema(minimum = -90.0, maximum = 90.0, example = 47.397742)]
-    pub latitude: f64,
-    /// Longitude, degrees east, in `[-180, 180]`.
-    #[schema(minimum = -180.0, maximum = 180.0, example = 8.545594)]
-    pub longitude: f64,
-    /// Height above the WGS-84 ellipsoid, metres, within +-1e7.
-    #[schema(minimum = -10000000.0, maximum = 10000000.0, example = 488.0)]
-    pub altitude: f64,
-}
-
-/// Bounds on the climb angle (radians above the horizontal) anywhere along a path.
-#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(as = ClimbAngleLimits)]
-pub struct ClimbLimitsDto {
-    /// Steepest descent allowed, radians, in `[-pi/2, 0]`.
-    #[schema(minimum = -1.5707963267948966, maximum = 0.0, example = -0.35)]
-    pub min: f64,
-    /// Steepest climb allowed, radians, in `[0, pi/2]`.
-    #[schema(minimum = 0.0, maximum = 1.5707963267948966, example = 0.35)]
-    pub max: f64,
-}
-
-/// Bounds on the altitude (local `z`, metres; above the tangent plane with an `origin`) anywhere
-/// along a path: a floor and a ceiling.
-#[derive(Debug, Clone, Copy, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(as = AltitudeLimits)]
-pub struct AltitudeLimitsDto {
-    /// Floor, metres of local `z`; at most `max`.
-    #[schema(example = 0.0)]
-    pub min: f64,
-    /// Ceiling, metres of local `z`.
-    #[schema(example = 120.0)]
-    pub max: f64,
-}
-
-/// The lowest and highest altitude (local `z`) along a path, exact (not sampled).
-#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
-#[schema(as = AltitudeRange)]
-pub struct AltitudeRangeDto {
-    /// Lowest point, metres of local `z`.
-    pub min: f64,
-    /// Highest point, metres of local `z`.
-    pub max: f64,
-}
-
-/// The lowest and highest climb angle along a path, exact (not sampled).
-#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
-#[schema(as = ClimbAngleRange)]
-pub struct ClimbRangeDto {
-    /// Lowest climb angle (steepest descent), radians.
-    pub min: f64,
-    /// Highest climb angle (steepest climb), radians.
-    pub max: f64,
 }
 
 /// `short` (turns by `theta <= pi`) or `long` (turns by `2 pi - theta`).
@@ -320,10 +270,13 @@ pub struct SampleDto {
     /// seconds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub t: Option<f64>,
-    /// Position, metres.
+    /// Position, metres; in a wind, over the ground at time `t`.
     pub position: Vec3,
-    /// Unit flight direction.
+    /// Unit flight direction (in a wind, through the air).
     pub direction: Vec3,
+    /// Only in a wind: the velocity over the ground, `airspeed * direction + wind`, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_velocity: Option<Vec3>,
     /// Climb angle of the direction, `asin(direction.z)`, radians.
     pub climb_angle: f64,
     /// Only with an `origin`: `[latitude, longitude, altitude]`, degrees, degrees, metres above
@@ -347,6 +300,10 @@ pub struct VerificationDto {
     /// Largest length mismatch (an arc's length against radius x angle, the three pieces against
     /// the total), metres.
     pub length_error: f64,
+    /// Only in a wind: the distance of the path's ground end (its air end, moved by the wind over
+    /// the flight time) from the goal, metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_position_error: Option<f64>,
 }
 
 /// One of the four CSC candidates. A found candidate carries its geometry; one not found carries
@@ -381,6 +338,10 @@ pub struct CandidateDto {
     /// altitude stay within them everywhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub within_limits: Option<bool>,
+    /// Only in a wind: where the air path ends in the air mass's frame (the ground frame at
+    /// `t = 0`), `goal - wind * duration`; the geometry is the air path's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub virtual_goal: Option<Vec3>,
     /// The initial arc, from the start pose to `P1`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_turn: Option<ArcDto>,
@@ -466,6 +427,8 @@ pub struct FoundCandidate {
     /// Only with `climb_angle_limits` or `altitude_limits`: whether the climb angle and the
     /// altitude stay within them everywhere.
     pub within_limits: Option<bool>,
+    /// Only in a wind: where the air path ends in the air mass's frame, `goal - wind * duration`.
+    pub virtual_goal: Option<Vec3>,
     /// The initial arc, from the start pose to `P1`.
     pub initial_turn: ArcDto,
     /// The straight segment `P1 -> P2`.
@@ -540,6 +503,7 @@ impl CandidateDto {
             altitude: None,
             duration: None,
             within_limits: None,
+            virtual_goal: None,
             initial_turn: None,
             straight: None,
             final_turn: None,
