@@ -237,13 +237,60 @@ pub fn altitude_range(path: &CscPath) -> AltitudeRange {
     AltitudeRange { min: lo1.min(lo2).min(s0.min(s1)), max: hi1.max(hi2).max(s0.max(s1)) }
 }
 
+/// The altitude range over the ground of `path` flown through a wind that rises `drift` metres
+/// per metre flown (`w_z / V`): the height at `s` is the air path's plus `drift s`, and on an arc
+/// `c_z + r (n0_z cos(phi) + t0_z sin(phi)) + drift (s0 + r phi)`, stationary where
+/// `sin(phi - delta) = drift / A` (`A = hypot(n0_z, t0_z)`, `delta = atan2(t0_z, n0_z)`). With no
+/// drift, [`altitude_range`] exactly.
+pub fn altitude_range_drifting(path: &CscPath, drift: f64) -> AltitudeRange {
+    if drift == 0.0 {
+        return altitude_range(path);
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut see = |z: f64| {
+        lo = lo.min(z);
+        hi = hi.max(z);
+    };
+    let (l1, l2) = (path.initial.length, path.initial.length + path.straight.length);
+    see(path.initial.start.z);
+    see(path.initial.end.z + drift * l1);
+    see(path.straight.end.z + drift * l2);
+    see(path.final_arc.end.z + drift * path.length);
+    for (arc, offset) in [(&path.initial, 0.0), (&path.final_arc, l2)] {
+        let n0 = (arc.start - arc.center) / arc.radius;
+        let t0 = arc.axis.cross(&n0);
+        let amplitude = n0.z.hypot(t0.z);
+        if arc.length <= 0.0 || amplitude <= drift.abs() {
+            continue;
+        }
+        let (delta, base) = (t0.z.atan2(n0.z), (drift / amplitude).asin());
+        for root in [delta + base, delta + PI - base] {
+            let mut phi = root.rem_euclid(TAU);
+            while phi <= arc.angle {
+                let (sin, cos) = phi.sin_cos();
+                see(arc.center.z
+                    + arc.radius * (n0.z * cos + t0.z * sin)
+                    + drift * (offset + arc.radius * phi));
+                phi += TAU;
+            }
+        }
+    }
+    AltitudeRange { min: lo, max: hi }
+}
+
 /// Whether `path` keeps to every limit of `limits`: its climb angles and its altitudes.
 pub fn within(path: &CscPath, limits: &FlightLimits) -> bool {
+    within_drifting(path, limits, 0.0)
+}
+
+/// [`within`] for a path flown through a wind that rises `drift` metres per metre flown: the
+/// climb angles are the air path's, the altitudes over the ground ([`altitude_range_drifting`]).
+pub fn within_drifting(path: &CscPath, limits: &FlightLimits, drift: f64) -> bool {
     limits.climb.is_none_or(|l| {
         let r = climb_range(path);
         l.allow(r.min, r.max)
     }) && limits.altitude.is_none_or(|l| {
-        let r = altitude_range(path);
+        let r = altitude_range_drifting(path, drift);
         l.allow(r.min, r.max)
     })
 }
@@ -251,10 +298,15 @@ pub fn within(path: &CscPath, limits: &FlightLimits) -> bool {
 /// The shortest found candidate of `plan` that keeps to `limits` ([`within`]; every found one
 /// when no limit is set).
 pub fn optimal_within(plan: &Plan, limits: &FlightLimits) -> Option<CscType> {
+    optimal_within_drifting(plan, limits, 0.0)
+}
+
+/// [`optimal_within`] for paths flown through a wind that rises `drift` metres per metre flown.
+pub fn optimal_within_drifting(plan: &Plan, limits: &FlightLimits, drift: f64) -> Option<CscType> {
     plan.candidates
         .iter()
         .filter_map(|c| c.path())
-        .filter(|p| !limits.any() || within(p, limits))
+        .filter(|p| !limits.any() || within_drifting(p, limits, drift))
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind)
 }

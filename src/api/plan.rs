@@ -44,7 +44,7 @@ pub(super) async fn plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let format = formats::format_of(query.as_deref())?;
-    let body = if runs_inline(&req, format) {
+    let body = if runs_inline(&req, format) && state.lifecycle.in_flight() <= INLINE_IN_FLIGHT {
         let deadline = state.deadline(arrival);
         plan_body(&state.limits, format, req, &deadline, &state.metrics)?
     } else {
@@ -58,16 +58,25 @@ pub(super) async fn plan(
     Ok(([(header::CONTENT_TYPE, HeaderValue::from_static(format.content_type()))], body).into_response())
 }
 
-/// Whether a plan request is answered on the thread that received it rather than on the compute
-/// pool: a JSON plan without samples, whose whole work is the solve and a response of a few KB.
+/// Requests in flight (this one included) up to which a plain plan is answered where it arrived.
+///
+/// Past it, the service is busy and plans go to the pool, so that a flood of costly plans never
+/// queues `/healthz` behind them on tokio's workers: with every plain plan inline, a CI run with
+/// 16 connections flooding near-collinear plans and 16 flooding routes measured `/healthz` p99 at
+/// 49.4 ms against the 50 ms bar (22 to 30 ms in quieter runs). Under load the hop costs little
+/// anyway: the throughput ratio of `scripts/loadtest.sh` moved from 0.537 to 0.550 with it.
+pub const INLINE_IN_FLIGHT: usize = 4;
+
+/// Whether a plan request can be answered on the thread that received it rather than on the
+/// compute pool: a JSON plan without samples, whose whole work is the solve and a response of a
+/// few KB (when the service is not busy, [`INLINE_IN_FLIGHT`]).
 ///
 /// Such a plan costs at most a few hundred microseconds of CPU (the costliest valid one, a
 /// near-collinear U-turn, about 0.2 ms; typical ones 5 to 50 us), less than the hop to the pool
-/// and back cost a request that comes alone (about 50 us: waking a parked pool thread, then the
-/// task), and the solver's own deadline stops it as it would on the pool. Holding a worker that
-/// long does not stall the service: `/healthz` p99 stays far under 50 ms while 32 connections
-/// flood the costliest plans (`scripts/hostile.py flood`). A request with samples or an export can
-/// write tens of thousands of points, so it goes to the pool, under `--plan-queue`.
+/// and back cost a request that comes alone (about 45 us: waking a parked pool thread, then the
+/// task), and the solver's own deadline stops it as it would on the pool. A request with samples
+/// or an export can write tens of thousands of points, and a plan in a wind is dozens of plans, so
+/// those go to the pool, under `--plan-queue`.
 fn runs_inline(req: &PlanRequest, format: Format) -> bool {
     // A plan in a wind is dozens of still-air plans (the search over the flight time).
     let calm = req.wind.as_ref().is_none_or(|w| w.0 == [0.0; 3]);

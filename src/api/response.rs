@@ -10,7 +10,7 @@ use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
 use crate::model::{FlightLimits, Origin, Pose, Problem, Vehicle};
-use crate::path::{altitude_range, climb_range, optimal_within, sample, within};
+use crate::path::{altitude_range_drifting, climb_range, optimal_within_drifting, sample, within_drifting};
 use crate::solver::wind::WindPlan;
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan, Roots};
 
@@ -58,6 +58,8 @@ pub struct Flight {
     pub limits: FlightLimits,
     /// The WGS-84 origin, when given: then samples carry `geodetic`.
     pub origin: Option<Origin>,
+    /// In a wind, the metres it rises per metre flown (`w_z / V`): altitudes are over the ground.
+    pub drift: f64,
 }
 
 impl Flight {
@@ -104,7 +106,9 @@ fn response_of(
     in_wind: Option<&WindPlan>,
 ) -> PlanResponse {
     let problem = &input.problem;
-    let flight = Flight { airspeed: input.airspeed, limits: input.limits, origin: input.export.origin };
+    let drift = input.wind.map_or(0.0, |w| w.velocity().z / w.airspeed());
+    let flight =
+        Flight { airspeed: input.airspeed, limits: input.limits, origin: input.export.origin, drift };
     let candidates = plan
         .candidates
         .iter()
@@ -162,7 +166,7 @@ fn response_of(
             }
         })
         .collect();
-    let optimal = optimal_within(plan, &input.limits);
+    let optimal = optimal_within_drifting(plan, &input.limits, drift);
     PlanResponse {
         optimal: optimal.map(Into::into),
         reason: optimal.is_none().then(|| no_optimal_reason(plan).to_owned()),
@@ -181,10 +185,10 @@ pub fn found_candidate(path: &CscPath, flight: &Flight) -> CandidateDto {
     dto.length = Some(path.length);
     let climb = climb_range(path);
     dto.climb_angle = Some(ClimbRangeDto { min: climb.min, max: climb.max });
-    let altitude = altitude_range(path);
+    let altitude = altitude_range_drifting(path, flight.drift);
     dto.altitude = Some(AltitudeRangeDto { min: altitude.min, max: altitude.max });
     dto.duration = flight.time(path.length);
-    dto.within_limits = flight.limits.any().then(|| within(path, &flight.limits));
+    dto.within_limits = flight.limits.any().then(|| within_drifting(path, &flight.limits, flight.drift));
     dto.initial_turn = Some((&path.initial).into());
     dto.straight = Some(StraightDto {
         start: path.straight.start.into(),
@@ -226,8 +230,12 @@ fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
 
 /// The response for `route` of `input`.
 pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
-    let flight =
-        Flight { airspeed: input.airspeed, limits: input.mission.limits(), origin: input.export.origin };
+    let flight = Flight {
+        airspeed: input.airspeed,
+        limits: input.mission.limits(),
+        origin: input.export.origin,
+        drift: 0.0,
+    };
     let legs: Vec<LegDto> = route
         .legs
         .iter()

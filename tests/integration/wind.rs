@@ -296,3 +296,34 @@ async fn bad_winds_are_422s_with_pointers() {
     let problem = reply.problem(422);
     assert_eq!(problem["errors"][0]["pointer"], "/wind/0", "{problem}");
 }
+
+/// In a wind with a vertical component the altitude range is over the ground: the ground samples'
+/// heights stay inside it and reach its ends (to the sampling's own error), and a ceiling applies
+/// to them.
+#[tokio::test]
+async fn in_a_rising_or_sinking_wind_the_altitude_range_is_over_the_ground() {
+    for wz in [3.0, -4.0] {
+        let mut body = crate::common::figure4();
+        body["wind"] = json!([2.0, -1.0, wz]);
+        body["sample_step"] = json!(0.4);
+        let reply = post(&body).await.json();
+        for c in reply["candidates"].as_array().unwrap().iter().filter(|c| c["found"] == true) {
+            let z: Vec<f64> =
+                c["samples"].as_array().unwrap().iter().map(|s| s["position"][2].as_f64().unwrap()).collect();
+            let (lo, hi) =
+                (z.iter().copied().fold(f64::MAX, f64::min), z.iter().copied().fold(f64::MIN, f64::max));
+            let (min, max) = (c["altitude"]["min"].as_f64().unwrap(), c["altitude"]["max"].as_f64().unwrap());
+            // A sample misses an extreme by at most r (1 - cos(step / 2r)) < 1e-3 m here.
+            assert!(
+                lo >= min - 1e-9 && hi <= max + 1e-9,
+                "wz {wz} {}: samples [{lo}, {hi}], altitude [{min}, {max}]",
+                c["id"]
+            );
+            assert!(
+                lo - min < 1e-3 && max - hi < 1e-3,
+                "wz {wz} {}: samples [{lo}, {hi}], altitude [{min}, {max}]",
+                c["id"]
+            );
+        }
+    }
+}
