@@ -12,7 +12,7 @@ use std::f64::consts::{PI, TAU};
 
 use nalgebra::Vector3;
 
-use crate::model::{FlightLimits, Problem};
+use crate::model::{FlightLimits, Problem, Wind};
 use crate::solver::{Arc, CscPath, CscType, Plan};
 
 /// Two sample positions closer than this fraction of the path length are the same sample: it keeps
@@ -92,6 +92,40 @@ pub fn sample(path: &CscPath, problem: &Problem, step: f64) -> Vec<PathPose> {
 /// `theta_max = 2 acos(1 - tolerance / r)` (at most a quarter turn, so that a waypoint list always
 /// shows which way the arc turns). A zero-length piece adds no pose.
 pub fn mission_poses(path: &CscPath, problem: &Problem, tolerance: f64) -> Vec<PathPose> {
+    poses_at_pieces(path, problem, |radius| {
+        (2.0 * (1.0 - (tolerance / radius).min(1.0)).acos()).min(PI / 2.0)
+    })
+}
+
+/// [`mission_poses`] of the ground track of `path` flown through `wind` (`problem` is the air
+/// path's own, to its virtual goal): each pose at `s` moved by the wind over `s / V`, so that no
+/// straight line between consecutive poses strays more than `tolerance` from the ground track.
+///
+/// Over the ground an arc becomes a trochoid, so the still-air bound does not apply. But the
+/// ground position `p(t) = q(V t) + w t` has the air path's acceleration, `V^2 / r` on an arc of
+/// radius `r` and zero on the straight, and a chord between `p(t0)` and `p(t1)` strays from the
+/// curve by at most `max |p''| (t1 - t0)^2 / 8` (linear interpolation's error). With `t1 - t0 =
+/// r theta / V` that is `r theta^2 / 8`, so arcs are cut at `theta_max = sqrt(8 tolerance / r)`
+/// (never coarser than the still-air angle, nor than a quarter turn), whatever the wind.
+pub fn mission_poses_in_wind(
+    path: &CscPath,
+    problem: &Problem,
+    tolerance: f64,
+    wind: &Wind,
+) -> Vec<PathPose> {
+    let still = |radius: f64| (2.0 * (1.0 - (tolerance / radius).min(1.0)).acos()).min(PI / 2.0);
+    let poses = poses_at_pieces(path, problem, |radius| (8.0 * tolerance / radius).sqrt().min(still(radius)));
+    over_ground(poses, wind)
+}
+
+/// Poses of an air path moved over the ground by `wind`: each at `s` by the wind over `s / V`.
+pub fn over_ground(poses: Vec<PathPose>, wind: &Wind) -> Vec<PathPose> {
+    poses.into_iter().map(|p| PathPose { position: wind.over_ground(&p.position, p.s), ..p }).collect()
+}
+
+/// Poses at the ends, the tangent points, and along each arc in equal pieces of at most
+/// `piece_angle(radius)` radians.
+fn poses_at_pieces(path: &CscPath, problem: &Problem, piece_angle: impl Fn(f64) -> f64) -> Vec<PathPose> {
     let mut out = vec![PathPose {
         s: 0.0,
         position: problem.start().position,
@@ -101,8 +135,7 @@ pub fn mission_poses(path: &CscPath, problem: &Problem, tolerance: f64) -> Vec<P
         if arc.length <= 0.0 {
             return;
         }
-        let theta_max = (2.0 * (1.0 - (tolerance / arc.radius).min(1.0)).acos()).min(PI / 2.0);
-        let pieces = (arc.angle / theta_max).ceil().max(1.0) as usize;
+        let pieces = (arc.angle / piece_angle(arc.radius)).ceil().max(1.0) as usize;
         for k in 1..=pieces {
             let s = arc.length * k as f64 / pieces as f64;
             let (position, direction) = arc.pose_at(s);

@@ -11,8 +11,11 @@ use super::response::no_optimal_reason;
 use super::validate::{ExportInput, PlanInput, RouteInput};
 use crate::export::{self, Format, Mark, Track, TrackPoint, to_geodetic};
 use crate::mission::Route;
-use crate::model::{Origin, Problem};
-use crate::path::{PathPose, mission_poses, optimal_within, sample};
+use crate::model::{Origin, Problem, Wind};
+use crate::path::{
+    PathPose, mission_poses, mission_poses_in_wind, optimal_within_drifting, over_ground, sample,
+};
+use crate::solver::wind::Arrival;
 use crate::solver::{CscPath, Plan};
 
 /// The format a query string asks for: `format=<name>`, JSON when absent.
@@ -53,11 +56,21 @@ fn name(format: Format) -> &'static str {
     Format::ALL.iter().find(|(f, _)| *f == format).map_or("?", |(_, n)| n)
 }
 
-/// Points along `path` for a line: the samples, or the poses at the chord tolerance.
-fn line_poses(path: &CscPath, problem: &Problem, step: Option<f64>, tolerance: f64) -> Vec<PathPose> {
-    match step {
-        Some(step) => sample(path, problem, step),
-        None => mission_poses(path, problem, tolerance),
+/// Points along `path` (planned for `problem`: in a wind, the air path's own) for a line: the
+/// samples, or the poses at the chord tolerance; in a `wind`, over the ground, the chord tolerance
+/// held on the ground track.
+fn line_poses(
+    path: &CscPath,
+    problem: &Problem,
+    step: Option<f64>,
+    tolerance: f64,
+    wind: Option<&Wind>,
+) -> Vec<PathPose> {
+    match (step, wind) {
+        (Some(step), None) => sample(path, problem, step),
+        (Some(step), Some(w)) => over_ground(sample(path, problem, step), w),
+        (None, None) => mission_poses(path, problem, tolerance),
+        (None, Some(w)) => mission_poses_in_wind(path, problem, tolerance, w),
     }
 }
 
@@ -103,19 +116,27 @@ pub fn plan_export(
     format: Format,
     input: &PlanInput,
     plan: &Plan,
+    arrivals: &[Option<Arrival>; 4],
     max_items: usize,
 ) -> Result<Vec<u8>, ApiError> {
     let origin = origin_for(format, &input.export)?;
     let problem = &input.problem;
     let tolerance = input.export.chord_tolerance;
-    let optimal = optimal_within(plan, &input.limits);
+    let drift = input.wind.map_or(0.0, |w| w.velocity().z / w.airspeed());
+    let optimal = optimal_within_drifting(plan, &input.limits, drift);
+    // In a wind, each path's own problem is to its virtual goal, and its poses are over the ground.
+    let poses = |path: &CscPath, step: Option<f64>| {
+        let arrival = arrivals[path.kind.index()];
+        let air = arrival.map_or(*problem, |a| a.air_problem(problem));
+        line_poses(path, &air, step, tolerance, input.wind.as_ref().filter(|_| arrival.is_some()))
+    };
     if format.mission() {
         let Some(path) = optimal.and_then(|k| plan.path(k)) else {
             return Err(ApiError::field("", format!("no path to fly: {}", no_optimal_reason(plan))));
         };
         let origin = origin.expect("checked: mission formats are geodetic");
         let airspeed = input.airspeed.unwrap_or(problem.vehicle().airspeed());
-        return mission_file(format, &origin, &mission_poses(path, problem, tolerance), airspeed, max_items);
+        return mission_file(format, &origin, &poses(path, None), airspeed, max_items);
     }
     let tracks: Vec<Track> = plan
         .candidates
@@ -125,7 +146,7 @@ pub fn plan_export(
             name: path.kind.id().to_owned(),
             length: path.length,
             optimal: Some(path.kind) == optimal,
-            points: line_poses(path, problem, input.sample_step, tolerance)
+            points: poses(path, input.sample_step)
                 .into_iter()
                 .map(|p| track_point(p, input.airspeed, origin.as_ref()))
                 .collect(),
@@ -152,7 +173,8 @@ pub fn route_export(
     for (i, leg) in route.legs.iter().enumerate() {
         let path = leg.path();
         let step = if format.mission() { None } else { input.sample_step };
-        let mut poses = line_poses(path, &leg.problem, step, tolerance);
+        let wind = input.wind().filter(|_| leg.arrival().is_some());
+        let mut poses = line_poses(path, &leg.air_problem(), step, tolerance, wind.as_ref());
         if i > 0 {
             poses.remove(0);
         }

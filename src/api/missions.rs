@@ -23,6 +23,10 @@ use crate::mission::{RouteError, RouteOptions};
 /// searches the level directions at 16 azimuths (and the chord through the neighbours) over the
 /// whole route by dynamic programming, then refines each chosen direction in azimuth and climb.
 /// Each leg is the optimal candidate `/v1/plan` gives for its two waypoints and their directions.
+///
+/// In a `wind` each leg is the fastest candidate of `/v1/plan` in that wind, the free directions
+/// are chosen for the least total time, and the samples and export files follow the ground track
+/// (where the aircraft is over the ground), with the chord tolerance held on that track.
 #[utoipa::path(
     post,
     path = "/v1/route",
@@ -38,7 +42,7 @@ use crate::mission::{RouteError, RouteOptions};
             (String = "text/csv"),
         )),
         (status = 400, description = "The body is not valid JSON, or ?format= names no format (type /problems/unknown-format)", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: a geodetic format without origin (pointer /origin), a mission file over --max-mission-items waypoints (pointer /chord_tolerance), fewer than 2 or more than --max-waypoints waypoints, a bad field, consecutive waypoints no farther apart than 4 r_v (pointer /waypoints/i/position), too many samples, a wind without an airspeed (pointer /vehicle/airspeed) or not slower than it (pointer /wind), or a leg that no choice of directions can fly (type /problems/no-path, pointers to both waypoints)", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
@@ -93,7 +97,9 @@ pub fn route_body(
 ///
 /// `lengths[i][j]` is the optimal length `/v1/plan` gives from pose `i` to pose `j`, and
 /// `optimal[i][j]` its type; both are null on the diagonal, for pairs no farther apart than
-/// `4 r_v` (or farther than `1e7 r_v`), and where no candidate type exists.
+/// `4 r_v` (or farther than `1e7 r_v`), and where no candidate type exists. In a `wind` each cell
+/// is the fastest candidate of `/v1/plan` in that wind: `lengths` its air length, `durations` its
+/// flight time.
 #[utoipa::path(
     post,
     path = "/v1/table",
@@ -102,7 +108,7 @@ pub fn route_body(
     responses(
         (status = 200, description = "The n x n tables of optimal lengths and types", body = TableResponse),
         (status = 400, description = "The body is not valid JSON", body = ProblemDetails, content_type = "application/problem+json"),
-        (status = 422, description = "Well-formed JSON but an invalid request: no poses, more than --max-table-cells cells (pointer /poses), or a bad field", body = ProblemDetails, content_type = "application/problem+json"),
+        (status = 422, description = "Well-formed JSON but an invalid request: no poses, more than --max-table-cells cells (pointer /poses), a wind without an airspeed (pointer /vehicle/airspeed) or not slower than it (pointer /wind), or a bad field", body = ProblemDetails, content_type = "application/problem+json"),
         (status = 503, description = "The request did not complete within the configured timeout, or the compute pool is at capacity (type /problems/overloaded, with Retry-After)", body = ProblemDetails, content_type = "application/problem+json"),
     )
 )]
@@ -125,9 +131,15 @@ pub fn table_body(
     deadline: &Deadline,
     metrics: &Metrics,
 ) -> Result<Vec<u8>, ApiError> {
-    let table =
-        crate::mission::table_of(&input.poses, &input.sources, &input.destinations, &input.vehicle, deadline)
-            .map_err(|_| ApiError::Timeout)?;
+    let table = crate::mission::table_of(
+        &input.poses,
+        &input.sources,
+        &input.destinations,
+        &input.vehicle,
+        input.wind,
+        deadline,
+    )
+    .map_err(|_| ApiError::Timeout)?;
     metrics.observe_mission("/v1/table", table.plans);
     Ok(serde_json::to_vec(&response::table_response(&table, &input.vehicle, input.airspeed))
         .expect("a table serialises"))

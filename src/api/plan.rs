@@ -96,19 +96,22 @@ pub fn plan_body(
     let input = PlanInput::try_from(req)?;
     let started = std::time::Instant::now();
     if let Some(wind) = input.wind {
-        if format != Format::Json {
-            return Err(ApiError::field(
-                "/wind",
-                "exports of a plan in a wind are not available yet: ask for JSON",
-            ));
-        }
         let in_wind = crate::solver::wind::plan_in_wind(&input.problem, &wind, deadline)
             .map_err(|_| ApiError::Timeout)?;
         metrics.observe_plan(&in_wind.plan, started.elapsed());
         if let Some(step) = input.sample_step {
             response::check_sample_count(&in_wind.plan, step, limits.max_samples)?;
         }
-        return Ok(response::wind_plan_response(&input, &in_wind).to_json());
+        return match format {
+            Format::Json => Ok(response::wind_plan_response(&input, &in_wind).to_json()),
+            other => formats::plan_export(
+                other,
+                &input,
+                &in_wind.plan,
+                &in_wind.arrivals,
+                limits.max_mission_items,
+            ),
+        };
     }
     let (plan, roots) = if input.all_roots {
         let (plan, roots) =
@@ -124,6 +127,6 @@ pub fn plan_body(
     match format {
         // `to_json` writes the same bytes as `Json(..)` would, at a fraction of the cost (see json.rs).
         Format::Json => Ok(response::plan_response(&input, &plan, roots.as_ref()).to_json()),
-        other => formats::plan_export(other, &input, &plan, limits.max_mission_items),
+        other => formats::plan_export(other, &input, &plan, &[None; 4], limits.max_mission_items),
     }
 }

@@ -3,16 +3,19 @@
 use super::dto::{
     AltitudeRangeDto, ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, FieldError, LegDto,
     PlanResponse, RootDto, RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse,
-    TurnRadiusDto, VerificationDto,
+    TurnRadiusDto, Vec3, VerificationDto,
 };
 use super::error::ApiError;
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
 use crate::mission::{Route, Table};
-use crate::model::{FlightLimits, Origin, Pose, Problem, Vehicle};
-use crate::path::{altitude_range_drifting, climb_range, optimal_within_drifting, sample, within_drifting};
-use crate::solver::wind::WindPlan;
+use crate::model::{FlightLimits, Origin, Vehicle, Wind};
+use crate::path::{
+    PathPose, altitude_range_drifting, climb_range, optimal_within_drifting, sample, within_drifting,
+};
+use crate::solver::wind::{Arrival, WindPlan};
 use crate::solver::{Arc, ArcKind, Candidate, CscPath, CscType, Plan, Roots};
+use nalgebra::Vector3;
 
 impl From<CscType> for CandidateId {
     fn from(k: CscType) -> Self {
@@ -118,31 +121,18 @@ fn response_of(
                 Candidate::Found(path) => {
                     let mut dto = found_candidate(path, &flight);
                     dto.roots = roots.map(|r| r.of(kind).iter().map(|p| root_dto(p, &flight)).collect());
-                    // The air path's own problem: to its virtual goal in a wind.
                     let arrival = in_wind.and_then(|w| w.arrivals[kind.index()]);
-                    let wind = input.wind.map_or_else(nalgebra::Vector3::zeros, |w| w.velocity());
-                    let air_problem = arrival.map(|a| {
-                        let goal = Pose { position: a.virtual_goal, direction: problem.goal().direction };
-                        Problem::new(*problem.start(), goal, *problem.vehicle())
-                            .expect("the search planned it")
-                    });
-                    if let Some(a) = arrival {
-                        dto.virtual_goal = Some(a.virtual_goal.into());
-                        if let Some(v) = dto.verification.as_mut() {
-                            v.ground_position_error = Some(a.ground_position_error);
-                        }
+                    if let Some(a) = &arrival {
+                        add_arrival(&mut dto, a);
                     }
+                    // The air path's own problem: to its virtual goal in a wind.
+                    let air_problem = arrival.map(|a| a.air_problem(problem));
+                    let wind = input.wind.filter(|_| arrival.is_some());
                     dto.samples = input.sample_step.map(|step| {
                         sample(path, air_problem.as_ref().unwrap_or(problem), step)
                             .into_iter()
                             .map(|p| {
-                                let (position, ground_velocity) = match (arrival, input.airspeed) {
-                                    (Some(_), Some(va)) => (
-                                        p.position + wind * (p.s / va),
-                                        Some((p.direction * va + wind).into()),
-                                    ),
-                                    _ => (p.position, None),
-                                };
+                                let (position, ground_velocity) = flown(&p, wind.as_ref());
                                 SampleDto {
                                     s: p.s,
                                     t: flight.time(p.s),
@@ -174,6 +164,24 @@ fn response_of(
         min_distance: problem.min_distance(),
         turn_radius: turn_radius(problem.vehicle()),
         candidates,
+    }
+}
+
+/// What a wind adds to a found candidate: where its air path ends, and how far its ground end is
+/// from the goal.
+fn add_arrival(dto: &mut CandidateDto, arrival: &Arrival) {
+    dto.virtual_goal = Some(arrival.virtual_goal.into());
+    if let Some(v) = dto.verification.as_mut() {
+        v.ground_position_error = Some(arrival.ground_position_error);
+    }
+}
+
+/// Where the point `p` of an air path is over the ground in `wind`, and its velocity over the
+/// ground there (`p` itself, and no velocity, in still air).
+fn flown(p: &PathPose, wind: Option<&Wind>) -> (Vector3<f64>, Option<Vec3>) {
+    match wind {
+        Some(w) => (w.over_ground(&p.position, p.s), Some(w.ground_velocity(&p.direction).into())),
+        None => (p.position, None),
     }
 }
 
@@ -228,13 +236,16 @@ fn turn_radius(vehicle: &Vehicle) -> TurnRadiusDto {
     TurnRadiusDto { horizontal: vehicle.horizontal_radius(), vertical: vehicle.vertical_radius() }
 }
 
-/// The response for `route` of `input`.
+/// The response for `route` of `input`. In a wind each leg is an air path (its candidate adds
+/// `virtual_goal` and `ground_position_error`), the samples are over the ground, and with
+/// `direction_frame: ground` the directions are ground courses.
 pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
+    let wind = input.wind();
     let flight = Flight {
         airspeed: input.airspeed,
         limits: input.mission.limits(),
         origin: input.export.origin,
-        drift: 0.0,
+        drift: wind.map_or(0.0, |w| w.velocity().z / w.airspeed()),
     };
     let legs: Vec<LegDto> = route
         .legs
@@ -242,43 +253,50 @@ pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
         .enumerate()
         .map(|(i, leg)| {
             let path = leg.path();
-            LegDto {
-                from: i,
-                to: i + 1,
-                optimal: path.kind.into(),
-                length: path.length,
-                candidate: found_candidate(path, &flight),
+            let mut candidate = found_candidate(path, &flight);
+            if let Some(a) = leg.arrival() {
+                add_arrival(&mut candidate, &a);
             }
+            LegDto { from: i, to: i + 1, optimal: path.kind.into(), length: path.length, candidate }
         })
         .collect();
+    let direction = |d: &nalgebra::Unit<Vector3<f64>>| match wind.filter(|_| input.ground_directions) {
+        Some(w) => w.ground_direction(d).into_inner().into(),
+        None => d.into_inner().into(),
+    };
     RouteResponse {
         length: route.length,
         duration: legs.iter().map(|leg| leg.candidate.duration).sum(),
-        directions: route.directions.iter().map(|d| d.into_inner().into()).collect(),
+        directions: route.directions.iter().map(direction).collect(),
         legs,
         turn_radius: turn_radius(input.mission.vehicle()),
-        samples: input.sample_step.map(|step| route_samples(route, step, &flight)),
+        samples: input.sample_step.map(|step| route_samples(route, step, &flight, wind.as_ref())),
     }
 }
 
 /// Samples every `step` metres along each leg, from each leg's first waypoint; a waypoint between
 /// two legs is the first sample of the second, and the route ends with its last waypoint exactly.
-fn route_samples(route: &Route, step: f64, flight: &Flight) -> Vec<RouteSampleDto> {
+/// In a `wind`, over the ground.
+fn route_samples(route: &Route, step: f64, flight: &Flight, wind: Option<&Wind>) -> Vec<RouteSampleDto> {
     let mut out = Vec::with_capacity(route_sample_count(route, step));
     let mut offset = 0.0;
     let last = route.legs.len() - 1;
     for (i, leg) in route.legs.iter().enumerate() {
         let path = leg.path();
-        let samples = sample(path, &leg.problem, step);
+        let samples = sample(path, &leg.air_problem(), step);
         let keep = if i == last { samples.len() } else { samples.len() - 1 };
-        out.extend(samples[..keep].iter().map(|p| RouteSampleDto {
-            s: offset + p.s,
-            t: flight.time(offset + p.s),
-            leg: i,
-            position: p.position.into(),
-            direction: p.direction.into(),
-            climb_angle: p.climb_angle(),
-            geodetic: flight.geodetic(&p.position),
+        out.extend(samples[..keep].iter().map(|p| {
+            let (position, ground_velocity) = flown(p, wind);
+            RouteSampleDto {
+                s: offset + p.s,
+                t: flight.time(offset + p.s),
+                leg: i,
+                position: position.into(),
+                direction: p.direction.into(),
+                ground_velocity,
+                climb_angle: p.climb_angle(),
+                geodetic: flight.geodetic(&position),
+            }
         }));
         offset += path.length;
     }

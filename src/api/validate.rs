@@ -98,7 +98,7 @@ impl TryFrom<PlanRequest> for PlanInput {
             return Err(ApiError::Invalid(errors));
         }
         // Ground courses become the air directions that fly them.
-        if let (Some(DirectionFrameDto::Ground), Some(w)) = (req.direction_frame, wind) {
+        if let (true, Some(w)) = (ground_frame(req.direction_frame, wind), wind) {
             start.direction = w.air_direction(&start.direction);
             goal.direction = w.air_direction(&goal.direction);
         }
@@ -134,6 +134,15 @@ pub struct RouteInput {
     pub airspeed: Option<f64>,
     /// What the request says about exports.
     pub export: ExportInput,
+    /// Whether the request's directions, and so the response's, are ground courses (in a wind).
+    pub ground_directions: bool,
+}
+
+impl RouteInput {
+    /// The wind the route is flown through.
+    pub fn wind(&self) -> Option<Wind> {
+        self.mission.wind()
+    }
 }
 
 /// Validates a route request with at most `max_waypoints` waypoints.
@@ -169,11 +178,18 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
     let sample_step = sample_step(req.sample_step, &mut errors);
     let limits = flight_limits(req.climb_angle_limits, req.altitude_limits, &mut errors);
     let export = export_input(req.origin, req.chord_tolerance, &mut errors);
-    let (Some(waypoints), Some(vehicle), Some(limits), true) =
-        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, limits, errors.is_empty())
+    let wind = wind(req.wind.as_ref(), known_airspeed(&req.vehicle), &mut errors);
+    let (Some(mut waypoints), Some(vehicle), Some(limits), Some(wind), true) =
+        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, limits, wind, errors.is_empty())
     else {
         return Err(ApiError::Invalid(errors));
     };
+    let ground_directions = ground_frame(req.direction_frame, wind);
+    if let (true, Some(w)) = (ground_directions, wind) {
+        for waypoint in &mut waypoints {
+            waypoint.direction = waypoint.direction.map(|d| w.air_direction(&d));
+        }
+    }
     let mission = Mission::new(waypoints, vehicle).map_err(|legs| {
         ApiError::Invalid(
             legs.iter()
@@ -185,11 +201,18 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         )
     })?;
     Ok(RouteInput {
-        mission: mission.with_limits(limits),
+        mission: mission.with_limits(limits).with_wind(wind),
         sample_step,
         airspeed: known_airspeed(&req.vehicle),
         export,
+        ground_directions,
     })
+}
+
+/// Whether directions are ground courses: `direction_frame: ground` in a wind (in still air the
+/// two frames are one).
+fn ground_frame(frame: Option<DirectionFrameDto>, wind: Option<Wind>) -> bool {
+    matches!(frame, Some(DirectionFrameDto::Ground)) && wind.is_some()
 }
 
 /// A validated table request.
@@ -205,6 +228,8 @@ pub struct TableInput {
     pub vehicle: Vehicle,
     /// The airspeed when the request gave it (m/s): then `durations`.
     pub airspeed: Option<f64>,
+    /// The wind every cell is flown through, when the request gave one that is not zero.
+    pub wind: Option<Wind>,
 }
 
 /// Validates a table request of at most `max_cells` cells (`len(sources) x len(destinations)`).
@@ -273,12 +298,18 @@ pub fn table_input(req: TableRequest, max_cells: usize) -> Result<TableInput, Ap
         })
         .collect();
     let vehicle = vehicle(&req.vehicle, &mut errors);
-    match (poses.into_iter().collect::<Option<Vec<_>>>(), vehicle, errors.is_empty()) {
-        (Some(poses), Some(vehicle), true) => {
-            Ok(TableInput { poses, sources, destinations, vehicle, airspeed: known_airspeed(&req.vehicle) })
+    let wind = wind(req.wind.as_ref(), known_airspeed(&req.vehicle), &mut errors);
+    let (Some(mut poses), Some(vehicle), Some(wind), true) =
+        (poses.into_iter().collect::<Option<Vec<_>>>(), vehicle, wind, errors.is_empty())
+    else {
+        return Err(ApiError::Invalid(errors));
+    };
+    if let (true, Some(w)) = (ground_frame(req.direction_frame, wind), wind) {
+        for pose in &mut poses {
+            pose.direction = w.air_direction(&pose.direction);
         }
-        _ => Err(ApiError::Invalid(errors)),
     }
+    Ok(TableInput { poses, sources, destinations, vehicle, airspeed: known_airspeed(&req.vehicle), wind })
 }
 
 /// A finite position within the coordinate bound, or a field error at `{at}/position`.

@@ -17,7 +17,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use nalgebra::{Unit, Vector3};
 
 use crate::deadline::{Deadline, Stopped};
-use crate::model::{End, FlightLimits, ModelError, Pose, Problem, Vehicle};
+use crate::model::{End, FlightLimits, ModelError, Pose, Problem, Vehicle, Wind};
+use crate::solver::wind::{Arrival, plan_in_wind};
+use crate::solver::{CscType, Plan};
 
 pub use route::{Leg, Route, RouteError, RouteOptions, route};
 pub use table::{Table, table, table_of};
@@ -58,6 +60,7 @@ pub struct Mission {
     waypoints: Vec<Waypoint>,
     vehicle: Vehicle,
     limits: FlightLimits,
+    wind: Option<Wind>,
 }
 
 /// A direction for checking what does not depend on directions.
@@ -84,7 +87,7 @@ impl Mission {
             })
             .collect();
         if errors.is_empty() {
-            Ok(Self { waypoints, vehicle, limits: FlightLimits::default() })
+            Ok(Self { waypoints, vehicle, limits: FlightLimits::default(), wind: None })
         } else {
             Err(errors)
         }
@@ -100,6 +103,18 @@ impl Mission {
     /// The limits every leg keeps to.
     pub fn limits(&self) -> FlightLimits {
         self.limits
+    }
+
+    /// The same mission flown through `wind`: every leg is then the minimum-time candidate
+    /// ([`plan_in_wind`]), and the route's length, the sum of its legs' air lengths, is the
+    /// airspeed times its duration, so the shortest route is the fastest.
+    pub fn with_wind(self, wind: Option<Wind>) -> Self {
+        Self { wind, ..self }
+    }
+
+    /// The wind every leg is flown through (`None`: still air).
+    pub fn wind(&self) -> Option<Wind> {
+        self.wind
     }
 
     /// The waypoints, in order.
@@ -126,36 +141,61 @@ impl Mission {
     }
 }
 
-/// The work of one mission request: its deadline, the limits its legs keep to, and how many
-/// plans it has made.
+/// The candidates of one leg: a still-air plan, or in a wind the minimum-time candidates (air
+/// paths, each to its own virtual goal) and how each arrives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegPlan {
+    /// The four candidates; in a wind, air paths whose length is the airspeed times the duration.
+    pub plan: Plan,
+    /// In a wind, the arrival of each found type (CSC1..CSC4); all `None` in still air.
+    pub arrivals: [Option<Arrival>; 4],
+}
+
+/// The work of one mission request: its deadline, the limits its legs keep to, the wind they are
+/// flown through, and how many still-air plans it has made.
 #[derive(Debug)]
 pub(crate) struct Work<'a> {
     deadline: &'a Deadline,
     limits: FlightLimits,
+    wind: Option<Wind>,
     plans: AtomicUsize,
 }
 
 impl<'a> Work<'a> {
-    pub fn new(deadline: &'a Deadline, limits: FlightLimits) -> Self {
-        Self { deadline, limits, plans: AtomicUsize::new(0) }
+    pub fn new(deadline: &'a Deadline, limits: FlightLimits, wind: Option<Wind>) -> Self {
+        Self { deadline, limits, wind, plans: AtomicUsize::new(0) }
     }
 
-    /// The candidate a leg flies: the shortest found within the limits.
-    pub fn optimal(&self, plan: &crate::solver::Plan) -> Option<crate::solver::CscType> {
-        crate::path::optimal_within(plan, &self.limits)
+    /// The candidate a leg flies: the shortest (in a wind, the fastest) found within the limits,
+    /// altitudes over the ground.
+    pub fn optimal(&self, plan: &Plan) -> Option<CscType> {
+        let drift = self.wind.map_or(0.0, |w| w.velocity().z / w.airspeed());
+        crate::path::optimal_within_drifting(plan, &self.limits, drift)
     }
 
-    /// Plans `problem` under the deadline (checked first, and inside the plan).
-    pub fn plan(&self, problem: &Problem) -> Result<crate::solver::Plan, Stopped> {
+    /// Plans `problem` under the deadline (checked first, and inside the plan): in a wind, its
+    /// minimum-time candidates.
+    pub fn plan(&self, problem: &Problem) -> Result<LegPlan, Stopped> {
         self.deadline.check()?;
-        self.plans.fetch_add(1, Ordering::Relaxed);
-        crate::solver::plan_until(problem, self.deadline)
+        match &self.wind {
+            None => {
+                self.plans.fetch_add(1, Ordering::Relaxed);
+                let plan = crate::solver::plan_until(problem, self.deadline)?;
+                Ok(LegPlan { plan, arrivals: [None; 4] })
+            }
+            Some(wind) => {
+                let in_wind = plan_in_wind(problem, wind, self.deadline)?;
+                self.plans.fetch_add(in_wind.plans, Ordering::Relaxed);
+                Ok(LegPlan { plan: in_wind.plan, arrivals: in_wind.arrivals })
+            }
+        }
     }
 
-    /// The optimal length of `problem` within the limits (`None` when no candidate is).
+    /// The optimal length of `problem` within the limits (`None` when no candidate is); in a wind,
+    /// the air length, the airspeed times the flight time.
     pub fn optimal_length(&self, problem: &Problem) -> Result<Option<f64>, Stopped> {
-        let plan = self.plan(problem)?;
-        Ok(self.optimal(&plan).and_then(|k| plan.path(k)).map(|p| p.length))
+        let leg = self.plan(problem)?;
+        Ok(self.optimal(&leg.plan).and_then(|k| leg.plan.path(k)).map(|p| p.length))
     }
 
     /// Plans made so far.

@@ -23,9 +23,10 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
 
-use super::{Mission, Work};
+use super::{LegPlan, Mission, Work};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::Problem;
+use crate::solver::wind::Arrival;
 use crate::solver::{CscPath, CscType, Plan};
 
 /// How free directions are searched.
@@ -55,8 +56,10 @@ impl Default for RouteOptions {
 pub struct Leg {
     /// Waypoint `from` to waypoint `from + 1`, with the route's directions there.
     pub problem: Problem,
-    /// The four candidates of the leg.
+    /// The four candidates of the leg (in a wind, air paths to their virtual goals).
     pub plan: Plan,
+    /// In a wind, how each found type arrives; all `None` in still air.
+    pub arrivals: [Option<Arrival>; 4],
     /// The candidate flown.
     pub flown: CscType,
 }
@@ -65,6 +68,17 @@ impl Leg {
     /// The leg's path: the candidate flown.
     pub fn path(&self) -> &CscPath {
         self.plan.path(self.flown).expect("a leg flies a found candidate")
+    }
+
+    /// In a wind, how the candidate flown arrives.
+    pub fn arrival(&self) -> Option<Arrival> {
+        self.arrivals[self.flown.index()]
+    }
+
+    /// The problem the leg's path was planned, built and verified for: [`Leg::problem`] in still
+    /// air, and in a wind the air path's, to its virtual goal.
+    pub fn air_problem(&self) -> Problem {
+        self.arrival().map_or(self.problem, |a| a.air_problem(&self.problem))
     }
 }
 
@@ -129,7 +143,7 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
 /// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
 /// [`RouteError::Stopped`] when `deadline` passes.
 pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
-    let work = Work::new(deadline, mission.limits());
+    let work = Work::new(deadline, mission.limits(), mission.wind());
     let mut directions = layered_search(mission, options, &work)?;
     if options.refine {
         refine(mission, options, &work, &mut directions)?;
@@ -138,10 +152,10 @@ pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> 
         .into_par_iter()
         .map(|leg| {
             let problem = mission.leg_problem(leg, directions[leg], directions[leg + 1]);
-            let plan = work.plan(&problem)?;
+            let LegPlan { plan, arrivals } = work.plan(&problem)?;
             // The directions were chosen from these very plans: every leg has its candidate.
             let flown = work.optimal(&plan).expect("the search chose directions with a path for every leg");
-            Ok(Leg { plan, problem, flown })
+            Ok(Leg { plan, arrivals, problem, flown })
         })
         .collect::<Result<Vec<_>, Stopped>>()?;
     // The directions were chosen from these very plans' lengths: every leg has its path.

@@ -50,6 +50,23 @@ impl Wind {
         let speed = along + (along * along + v * v - w.norm_squared()).max(0.0).sqrt();
         Unit::new_normalize(ground.into_inner() * speed - w)
     }
+
+    /// The ground course flown with air direction `u`: the direction of `V u + w` (never zero,
+    /// since `|w| < V`); [`Wind::air_direction`] undoes it.
+    pub fn ground_direction(&self, air: &Unit<Vector3<f64>>) -> Unit<Vector3<f64>> {
+        Unit::new_normalize(air.into_inner() * self.airspeed + self.velocity)
+    }
+
+    /// The velocity over the ground flying air direction `u` (a unit vector): `V u + w`.
+    pub fn ground_velocity(&self, air: &Vector3<f64>) -> Vector3<f64> {
+        air * self.airspeed + self.velocity
+    }
+
+    /// Where a point `s` metres along an air path is over the ground: its air-frame position moved
+    /// by the wind over the `s / V` seconds it took.
+    pub fn over_ground(&self, air_position: &Vector3<f64>, s: f64) -> Vector3<f64> {
+        air_position + self.velocity * (s / self.airspeed)
+    }
 }
 
 #[cfg(test)]
@@ -65,6 +82,7 @@ mod tests {
             let ground = u.into_inner() * 15.0 + wind.velocity();
             assert!((ground.normalize() - g.into_inner()).norm() < 1e-14, "{course:?}: flies {ground:?}");
             assert!(ground.dot(&g) > 0.0);
+            assert!((wind.ground_direction(&u).into_inner() - g.into_inner()).norm() < 1e-14);
         }
     }
 

@@ -62,6 +62,15 @@ pub struct Arrival {
     pub ground_position_error: f64,
 }
 
+impl Arrival {
+    /// The air path's own problem: from `problem`'s start to this virtual goal, with the goal's
+    /// direction (what the air path was planned, built and verified for).
+    pub fn air_problem(&self, problem: &Problem) -> Problem {
+        let goal = Pose { position: self.virtual_goal, direction: problem.goal().direction };
+        Problem::new(*problem.start(), goal, *problem.vehicle()).expect("the search planned it")
+    }
+}
+
 /// The four minimum-time candidates in a wind: the air paths as a [`Plan`] (each to its own
 /// virtual goal; `optimal` is the shortest, so the fastest) and how each found type arrives.
 #[derive(Debug, Clone, PartialEq)]

@@ -113,6 +113,30 @@ impl Rng {
         Vehicle::from_performance(self.range(10.0, 40.0), self.range(1.1, 3.0), STANDARD_GRAVITY).unwrap()
     }
 
+    /// A random walk of `n` waypoints from `at`: each `lo` to `hi` times `r_v` from the one before,
+    /// in a random direction whose vertical part is scaled by `climb` first; `each(rng, i, p)`
+    /// makes waypoint `i` at `p` (drawing what else it needs from the generator).
+    pub fn walk<T>(
+        &mut self,
+        vehicle: &Vehicle,
+        mut at: Vector3<f64>,
+        n: usize,
+        (lo, hi): (f64, f64),
+        climb: f64,
+        mut each: impl FnMut(&mut Rng, usize, Vector3<f64>) -> T,
+    ) -> Vec<T> {
+        (0..n)
+            .map(|i| {
+                if i > 0 {
+                    let mut step = self.unit();
+                    step.z *= climb;
+                    at += step.normalize() * self.range(lo, hi) * vehicle.vertical_radius();
+                }
+                each(self, i, at)
+            })
+            .collect()
+    }
+
     /// A random feasible problem with the goal 4.05-12 r_v away.
     pub fn problem(&mut self) -> Problem {
         let vehicle = self.vehicle();
@@ -208,4 +232,41 @@ pub fn check_candidate(
     let sum = c["initial_turn"]["length"].as_f64().unwrap() + l + c["final_turn"]["length"].as_f64().unwrap();
     let length = c["length"].as_f64().unwrap();
     assert!((sum - length).abs() <= 1e-9 * length, "{what}: pieces {sum} against length {length}");
+}
+
+/// The least total cost through waypoints (positions, with a direction where given) when each free
+/// one flies one of the 16 level azimuths, by a dynamic programme over `cost` of each leg's problem
+/// (infinite where a leg has no path): the baseline the route's search must never do worse than.
+pub fn best_through_level_azimuths(
+    vehicle: &Vehicle,
+    waypoints: &[(Vector3<f64>, Option<Vector3<f64>>)],
+    cost: impl Fn(&Problem) -> f64,
+) -> f64 {
+    let level = |k: usize| {
+        let a = std::f64::consts::TAU * k as f64 / 16.0;
+        Vector3::new(a.cos(), a.sin(), 0.0)
+    };
+    let options = |d: &Option<Vector3<f64>>| -> Vec<Vector3<f64>> {
+        d.map_or_else(|| (0..16).map(level).collect(), |d| vec![d])
+    };
+    let mut best = vec![0.0; options(&waypoints[0].1).len()];
+    for pair in waypoints.windows(2) {
+        let ((a, from), (b, to)) = (&pair[0], &pair[1]);
+        best = options(to)
+            .iter()
+            .map(|db| {
+                options(from)
+                    .iter()
+                    .zip(&best)
+                    .map(|(da, so_far)| {
+                        let p =
+                            Problem::new(Pose::new(*a, *da).unwrap(), Pose::new(*b, *db).unwrap(), *vehicle)
+                                .unwrap();
+                        so_far + cost(&p)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+    }
+    best.into_iter().fold(f64::INFINITY, f64::min)
 }

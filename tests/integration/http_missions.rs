@@ -2,18 +2,17 @@
 //! cells of plans, free directions are never worse than the 16 level azimuths, every bad input is
 //! a problem with a pointer, and the compute pool stops work nobody waits for.
 
-use std::f64::consts::TAU;
 use std::time::Duration;
 
 use csc3d::api::AppConfig;
 use csc3d::deadline::Deadline;
 use csc3d::mission::{Mission, RouteOptions, Waypoint, route};
-use csc3d::model::{Pose, Problem, Vehicle};
+use csc3d::model::Vehicle;
 use csc3d::solver::plan;
 use nalgebra::{Unit, Vector3};
 use serde_json::{Value, json};
 
-use crate::common::{Rng, check_candidate, send, textbook_law, v3};
+use crate::common::{Rng, best_through_level_azimuths, check_candidate, send, textbook_law, v3};
 
 fn vehicle_json(v: &Vehicle) -> Value {
     json!({"airspeed": v.airspeed(), "max_load_factor": v.load_factor(), "gravity": v.gravity()})
@@ -31,17 +30,11 @@ async fn post_default(path: &str, body: &Value) -> crate::common::Reply {
 /// (climbing or descending at most about 35 degrees), directions given where `given(i)`.
 fn mission(rng: &mut Rng, n: usize, given: impl Fn(usize) -> bool) -> (Vehicle, Vec<Waypoint>) {
     let vehicle = rng.vehicle();
-    let mut at = Vector3::new(rng.range(-500.0, 500.0), rng.range(-500.0, 500.0), rng.range(0.0, 300.0));
-    let waypoints = (0..n)
-        .map(|i| {
-            if i > 0 {
-                let mut step = rng.unit();
-                step.z *= 0.6;
-                at += step.normalize() * rng.range(4.5, 10.0) * vehicle.vertical_radius();
-            }
-            Waypoint { position: at, direction: given(i).then(|| Unit::new_normalize(rng.unit())) }
-        })
-        .collect();
+    let at = Vector3::new(rng.range(-500.0, 500.0), rng.range(-500.0, 500.0), rng.range(0.0, 300.0));
+    let waypoints = rng.walk(&vehicle, at, n, (4.5, 10.0), 0.6, |rng, i, position| Waypoint {
+        position,
+        direction: given(i).then(|| Unit::new_normalize(rng.unit())),
+    });
     (vehicle, waypoints)
 }
 
@@ -110,40 +103,6 @@ async fn a_route_with_every_direction_given_is_its_legs_plans_added_up() {
     }
 }
 
-/// The best route through the 16 level azimuths at each free waypoint, by a dynamic programme
-/// written here with the solver's plans: the baseline a route must never be longer than.
-fn best_through_level_azimuths(vehicle: &Vehicle, waypoints: &[Waypoint]) -> f64 {
-    let level = |k: usize| Vector3::new((TAU * k as f64 / 16.0).cos(), (TAU * k as f64 / 16.0).sin(), 0.0);
-    let options = |w: &Waypoint| -> Vec<Vector3<f64>> {
-        match w.direction {
-            Some(d) => vec![d.into_inner()],
-            None => (0..16).map(level).collect(),
-        }
-    };
-    let mut best = vec![0.0; options(&waypoints[0]).len()];
-    for i in 0..waypoints.len() - 1 {
-        let (from, to) = (options(&waypoints[i]), options(&waypoints[i + 1]));
-        best = to
-            .iter()
-            .map(|db| {
-                from.iter()
-                    .zip(&best)
-                    .map(|(da, so_far)| {
-                        let p = Problem::new(
-                            Pose::new(waypoints[i].position, *da).unwrap(),
-                            Pose::new(waypoints[i + 1].position, *db).unwrap(),
-                            *vehicle,
-                        )
-                        .unwrap();
-                        so_far + plan(&p).optimal_path().map_or(f64::INFINITY, |p| p.length)
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-    }
-    best.into_iter().fold(f64::INFINITY, f64::min)
-}
-
 #[test]
 fn free_directions_are_never_longer_than_the_best_route_through_the_16_level_azimuths() {
     let mut rng = Rng(702);
@@ -152,7 +111,11 @@ fn free_directions_are_never_longer_than_the_best_route_through_the_16_level_azi
         // 3 to 5 waypoints; the ends given in most missions, free in every fifth.
         let n = 3 + m % 3;
         let (vehicle, waypoints) = mission(&mut rng, n, |i| (i == 0 || i == n - 1) && m % 5 != 0);
-        let baseline = best_through_level_azimuths(&vehicle, &waypoints);
+        let legs: Vec<_> =
+            waypoints.iter().map(|w| (w.position, w.direction.map(|d| d.into_inner()))).collect();
+        let baseline = best_through_level_azimuths(&vehicle, &legs, |p| {
+            plan(p).optimal_path().map_or(f64::INFINITY, |p| p.length)
+        });
         let mission = Mission::new(waypoints.clone(), vehicle).unwrap();
         let found = route(&mission, &RouteOptions::default(), &Deadline::never()).unwrap();
         assert!(

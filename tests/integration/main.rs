@@ -24,3 +24,4 @@ mod solver_translation;
 mod solver_verifier;
 mod viewer;
 mod wind;
+mod wind_missions;

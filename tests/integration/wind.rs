@@ -265,11 +265,7 @@ async fn bad_winds_are_422s_with_pointers() {
         (json!({"wind": [12, 9, 0]}), "", "/wind"),
         (json!({"wind": [1, 0]}), "", "/wind"),
         (json!({"wind": [3, 0, 0], "all_roots": true}), "", "/all_roots"),
-        (
-            json!({"wind": [3, 0, 0], "origin": {"latitude": 47.0, "longitude": 8.0, "altitude": 400.0}}),
-            "?format=geojson",
-            "/wind",
-        ),
+        (json!({"wind": [3, 0, 0]}), "?format=geojson", "/origin"),
     ];
     for (extra, query, pointer) in cases {
         let mut body = crate::common::figure4();

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::{
-    AltitudeLimitsDto, CandidateDto, CandidateId, ClimbLimitsDto, OriginDto, PoseDto, TurnRadiusDto, Vec3,
-    VehicleDto,
+    AltitudeLimitsDto, CandidateDto, CandidateId, ClimbLimitsDto, DirectionFrameDto, OriginDto, PoseDto,
+    TurnRadiusDto, Vec3, VehicleDto,
 };
 
 /// A waypoint of a route: a position, and optionally the flight direction through it.
@@ -54,6 +54,16 @@ pub struct RouteRequest {
     /// everywhere, and free directions are chosen within them.
     #[serde(default)]
     pub altitude_limits: Option<AltitudeLimitsDto>,
+    /// A uniform wind `[wx, wy, wz]`, m/s in the local frame: every leg is then the minimum-time
+    /// path of `/v1/plan` in that wind, free directions are chosen for the least total time, and
+    /// `length` is the air length (airspeed times `duration`). Needs the airspeed. Absent or zero:
+    /// still air, the response unchanged.
+    #[serde(default)]
+    pub wind: Option<Vec3>,
+    /// How the given directions are meant, as for `/v1/plan` (`air`, the default, or `ground`);
+    /// the response's `directions` are then in the same frame.
+    #[serde(default)]
+    pub direction_frame: Option<DirectionFrameDto>,
     /// As for `/v1/plan`: the WGS-84 origin of the local frame.
     #[serde(default)]
     pub origin: Option<OriginDto>,
@@ -91,10 +101,13 @@ pub struct RouteSampleDto {
     pub t: Option<f64>,
     /// Index of the leg the point is on (a waypoint starts the leg after it).
     pub leg: usize,
-    /// Position, metres.
+    /// Position, metres; in a wind, over the ground at time `t`.
     pub position: Vec3,
-    /// Unit flight direction.
+    /// Unit flight direction (in a wind, through the air).
     pub direction: Vec3,
+    /// Only in a wind: the velocity over the ground, `airspeed * direction + wind`, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_velocity: Option<Vec3>,
     /// Climb angle of the direction, radians.
     pub climb_angle: f64,
     /// Only with an `origin`: `[latitude, longitude, altitude]`.
@@ -111,7 +124,8 @@ pub struct RouteResponse {
     /// Only with a known airspeed: total time, seconds, the legs' durations added up.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
-    /// One unit direction per waypoint: the one given, or the one chosen.
+    /// One unit direction per waypoint: the one given, or the one chosen (in a wind with
+    /// `direction_frame: ground`, the direction of the velocity over the ground).
     pub directions: Vec<Vec3>,
     /// One per consecutive pair of waypoints, in order.
     pub legs: Vec<LegDto>,
@@ -150,6 +164,14 @@ pub struct TableRequest {
     #[serde(default)]
     #[schema(min_items = 1, example = json!([1]))]
     pub destinations: Option<Vec<usize>>,
+    /// A uniform wind `[wx, wy, wz]`, m/s: each cell is then the fastest candidate of `/v1/plan`
+    /// in that wind (`lengths` its air length, `durations` its flight time). Needs the airspeed.
+    /// Absent or zero: still air, the response unchanged.
+    #[serde(default)]
+    pub wind: Option<Vec3>,
+    /// How the poses' directions are meant, as for `/v1/plan` (`air`, the default, or `ground`).
+    #[serde(default)]
+    pub direction_frame: Option<DirectionFrameDto>,
 }
 
 /// Optimal lengths between every ordered pair of poses.
