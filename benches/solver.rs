@@ -9,7 +9,10 @@
 //! - `dubins2d/shortest`: the `dubins_paths` crate's shortest 2D path for the horizontal projection
 //!   of the paper's example with radius `r_h`, as a side-by-side baseline from the same run;
 //! - `table/30`: a 30-pose table (870 plans) on rayon's global pool (every core);
-//! - `route/20_free`: a 20-waypoint route whose 18 intermediate directions are free.
+//! - `route/20_free`: a 20-waypoint route whose 18 intermediate directions are free;
+//! - `table/30_wind`: the same 30-pose table in a wind of 0.3 times the airspeed;
+//! - `trip/20`, `trip/50`: roundtrips through 20 and 50 targets with free directions, uniform in a
+//!   square at 0.1 targets per `r_v^2`.
 //!
 //! The mission benches print their plan counts once, so that BENCHMARKS.md can state each as a
 //! ratio to `plan/reference_mean` x its plan count from the same run.
@@ -21,9 +24,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use csc3d::deadline::Deadline;
-use csc3d::mission::{Mission, RouteOptions, Waypoint, route, table};
-use csc3d::model::Wind;
-use csc3d::model::{Pose, Problem, Vehicle};
+use csc3d::mission::{Mission, RouteOptions, TripOptions, TripShape, Waypoint, route, table, table_of, trip};
+use csc3d::model::{FlightLimits, Pose, Problem, Vehicle, Wind};
 use csc3d::solver::wind::plan_in_wind;
 use csc3d::solver::{plan, plan_until};
 use dubins_paths::f64::{DubinsPath, PosRot};
@@ -82,6 +84,23 @@ fn free_mission(vehicle: Vehicle) -> Mission {
     Mission::new(waypoints, vehicle).unwrap()
 }
 
+/// `n` trip targets uniform in a square of side `r_v sqrt(n) / 0.1` (a density of 0.1 targets per
+/// `r_v^2`), heights spread over `2 r_v`, every direction free.
+fn trip_targets(vehicle: &Vehicle, n: usize) -> Vec<Waypoint> {
+    let mut rng = Rng(n as u64);
+    let side = vehicle.vertical_radius() * (n as f64).sqrt() / 0.1;
+    (0..n)
+        .map(|_| Waypoint {
+            position: Vector3::new(
+                rng.next() * side,
+                rng.next() * side,
+                rng.next() * 2.0 * vehicle.vertical_radius(),
+            ),
+            direction: None,
+        })
+        .collect()
+}
+
 fn mission_benches(c: &mut Criterion) {
     let vehicle = *families::fixture()[0].vehicle();
     let poses = table_poses();
@@ -96,6 +115,25 @@ fn mission_benches(c: &mut Criterion) {
     c.benchmark_group("route").sample_size(10).bench_function("20_free", |b| {
         b.iter(|| route(black_box(&mission), &RouteOptions::default(), &never).unwrap())
     });
+    // The same 30 poses in a wind of 0.3 times the airspeed, across the grid and slightly rising.
+    let wind = Wind::new(Vector3::new(3.6, 2.7, 0.3), vehicle.airspeed()).unwrap();
+    let all: Vec<usize> = (0..poses.len()).collect();
+    c.benchmark_group("table").sample_size(10).bench_function("30_wind", |b| {
+        b.iter(|| table_of(black_box(&poses), &all, &all, &vehicle, Some(wind), &never).unwrap())
+    });
+    let roundtrip = TripShape { roundtrip: true, start_first: true, end_last: false };
+    let mut group = c.benchmark_group("trip");
+    group.sample_size(10);
+    for n in [20, 50] {
+        let targets = trip_targets(&vehicle, n);
+        let options = TripOptions::default();
+        group.bench_function(n.to_string(), |b| {
+            b.iter(|| {
+                trip(black_box(&targets), vehicle, FlightLimits::default(), None, roundtrip, &options, &never)
+                    .unwrap()
+            })
+        });
+    }
 }
 
 /// Cases per generated family bench.

@@ -58,6 +58,30 @@ impl Drop for CancelOnDrop {
     }
 }
 
+/// How much lower than the rest of the service the compute threads run (a `nice` increment).
+///
+/// The accept loop, `/healthz` and every request's parsing run on tokio's workers; long work runs
+/// here. At the same priority the kernel shares the cores evenly between them, so under a flood
+/// of costly requests a probe waits for the compute threads' time slices. A few steps lower, the
+/// workers preempt them whenever they have something to do, and the compute threads still get
+/// every cycle the workers leave.
+pub const COMPUTE_NICENESS: i32 = 5;
+
+/// Lowers the calling thread's priority by [`COMPUTE_NICENESS`] (Linux: a thread's own nice
+/// value; elsewhere nothing). A failure leaves the thread as it was: only latency is at stake.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    {
+        // SAFETY: gettid and setpriority take plain integers and touch only the calling thread's
+        // scheduling attributes.
+        unsafe {
+            let tid = libc::gettid();
+            let now = libc::getpriority(libc::PRIO_PROCESS, tid as libc::id_t);
+            libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, now + COMPUTE_NICENESS);
+        }
+    }
+}
+
 impl ComputePool {
     /// A pool of `threads` threads (0: one per core) admitting at most `capacity` jobs at once.
     ///
@@ -67,6 +91,7 @@ impl ComputePool {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|i| format!("csc3d-compute-{i}"))
+            .start_handler(|_| lower_priority())
             .build()?;
         Ok(Self { pool, in_flight: Arc::new(AtomicUsize::new(0)), capacity: capacity.max(1) })
     }

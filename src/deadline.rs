@@ -37,6 +37,17 @@ impl Deadline {
         Self { at: Some(at), cancelled: Arc::new(AtomicBool::new(false)) }
     }
 
+    /// The same deadline brought forward to `at` if that is sooner, cancelled with this one: for a
+    /// stage of the work that must leave time for the next.
+    pub fn sooner(&self, at: Instant) -> Self {
+        Self { at: Some(self.at.map_or(at, |mine| mine.min(at))), cancelled: Arc::clone(&self.cancelled) }
+    }
+
+    /// The time left until the deadline, if it has a time.
+    pub fn remaining(&self) -> Option<Duration> {
+        self.at.map(|at| at.saturating_duration_since(Instant::now()))
+    }
+
     /// Stops the work from now on.
     pub fn cancel(&self) {
         self.cancelled.store(true, Ordering::Relaxed);

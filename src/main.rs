@@ -38,6 +38,9 @@ struct Cli {
     /// Largest number of waypoints in one route.
     #[arg(long, env = "MAX_WAYPOINTS", default_value_t = api::DEFAULT_MAX_WAYPOINTS)]
     max_waypoints: usize,
+    /// Largest number of targets in one trip.
+    #[arg(long, env = "MAX_TRIP_TARGETS", default_value_t = api::DEFAULT_MAX_TRIP_TARGETS)]
+    max_trip_targets: usize,
     /// Largest number of cells (n x n) in one table.
     #[arg(long, env = "MAX_TABLE_CELLS", default_value_t = api::DEFAULT_MAX_TABLE_CELLS)]
     max_table_cells: usize,
@@ -212,6 +215,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
     let ranges = [
         ("--max-samples", cli.max_samples, 1, api::MAX_SAMPLES_LIMIT),
         ("--max-waypoints", cli.max_waypoints, 2, api::MAX_WAYPOINTS_LIMIT),
+        ("--max-trip-targets", cli.max_trip_targets, 2, api::MAX_TRIP_TARGETS_LIMIT),
         ("--max-table-cells", cli.max_table_cells, 1, api::MAX_TABLE_CELLS_LIMIT),
         ("--compute-threads", cli.compute_threads, 0, api::MAX_COMPUTE_LIMIT),
         ("--compute-queue", cli.compute_queue, 1, api::MAX_COMPUTE_LIMIT),
@@ -248,6 +252,7 @@ fn config_from(cli: &Cli) -> Result<(AppConfig, ServerConfig), String> {
         cors_origins,
         max_samples: cli.max_samples,
         max_waypoints: cli.max_waypoints,
+        max_trip_targets: cli.max_trip_targets,
         max_table_cells: cli.max_table_cells,
         compute_threads: cli.compute_threads,
         compute_queue: cli.compute_queue,

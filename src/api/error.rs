@@ -68,6 +68,8 @@ pub enum ApiError {
         /// Whether both of the leg's directions were given (then no choice could have helped).
         given: bool,
     },
+    /// No order of a trip's targets gives every leg a path; these targets are the trouble (422).
+    NoTrip(Vec<usize>),
     /// Anything else with this status, such as a framework rejection (the generic problem for it).
     Status(StatusCode),
     /// A bug (500); the cause has been logged, the body reveals nothing.
@@ -102,7 +104,8 @@ impl ApiError {
             Self::Invalid(_)
             | Self::InfeasibleDistance { .. }
             | Self::TooManySamples(_)
-            | Self::NoRoute { .. } => StatusCode::UNPROCESSABLE_ENTITY,
+            | Self::NoRoute { .. }
+            | Self::NoTrip(_) => StatusCode::UNPROCESSABLE_ENTITY,
             Self::NotFound(_) => StatusCode::NOT_FOUND,
             Self::MethodNotAllowed(_) => StatusCode::METHOD_NOT_ALLOWED,
             Self::Timeout | Self::Overloaded | Self::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
@@ -231,6 +234,17 @@ impl ApiError {
                 let errors = [*leg, leg + 1]
                     .map(|i| FieldError { pointer: format!("/waypoints/{i}"), detail: detail.clone() })
                     .to_vec();
+                ("no-path", "A leg has no path", detail, errors)
+            }
+            Self::NoTrip(targets) => {
+                let detail = format!(
+                    "no order of the targets gives every leg a CSC path: targets {targets:?} are within 4 r_v of \
+                     others or have no path to them; move them apart or give other directions"
+                );
+                let errors = targets
+                    .iter()
+                    .map(|i| FieldError { pointer: format!("/targets/{i}"), detail: detail.clone() })
+                    .collect();
                 ("no-path", "A leg has no path", detail, errors)
             }
             Self::Status(status) => {

@@ -1,7 +1,7 @@
 //! The HTTP layer: routes, middleware, and the mapping of every failure to problem+json.
 //!
 //! Thin by design: a handler parses the JSON body and hands the rest of its work ([`plan_body`],
-//! [`route_body`], [`table_body`]: validation, the solve under the request's deadline, the
+//! [`route_body`], [`table_body`], [`trip_body`]: validation, the solve under the request's deadline, the
 //! response's bytes) to a lane of the compute pool. Nothing here knows about root finding, and the
 //! solver knows nothing about HTTP.
 
@@ -16,11 +16,13 @@ mod missions;
 mod plan;
 mod probes;
 pub mod response;
+mod trips;
 pub mod validate;
 pub mod viewer;
 
 pub use missions::{route_body, table_body};
 pub use plan::plan_body;
+pub use trips::trip_body;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -48,6 +50,10 @@ pub const DEFAULT_REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 pub const DEFAULT_MAX_SAMPLES: usize = 20_000;
 /// Default largest number of waypoints in one route.
 pub const DEFAULT_MAX_WAYPOINTS: usize = 100;
+/// Default largest number of targets in one trip.
+pub const DEFAULT_MAX_TRIP_TARGETS: usize = 100;
+/// Largest `--max-trip-targets` accepted at start-up.
+pub const MAX_TRIP_TARGETS_LIMIT: usize = 2_000;
 /// Default largest number of cells (`n x n`) in one table: 100 poses.
 pub const DEFAULT_MAX_TABLE_CELLS: usize = 10_000;
 /// Default number of compute jobs (routes, tables) queued or running at once; past it, a 503.
@@ -86,6 +92,8 @@ pub struct AppConfig {
     pub max_samples: usize,
     /// Largest number of waypoints in one route.
     pub max_waypoints: usize,
+    /// Largest number of targets in one trip.
+    pub max_trip_targets: usize,
     /// Largest number of cells (`n x n`) in one table.
     pub max_table_cells: usize,
     /// Compute threads of each lane (plans; routes and tables); 0 is one per core.
@@ -112,6 +120,7 @@ impl Default for AppConfig {
             cors_origins: Vec::new(),
             max_samples: DEFAULT_MAX_SAMPLES,
             max_waypoints: DEFAULT_MAX_WAYPOINTS,
+            max_trip_targets: DEFAULT_MAX_TRIP_TARGETS,
             max_table_cells: DEFAULT_MAX_TABLE_CELLS,
             compute_threads: 0,
             compute_queue: DEFAULT_COMPUTE_QUEUE,
@@ -131,6 +140,8 @@ pub struct Limits {
     pub max_samples: usize,
     /// Largest number of waypoints in one route.
     pub max_waypoints: usize,
+    /// Largest number of targets in one trip.
+    pub max_trip_targets: usize,
     /// Largest number of cells (`n x n`) in one table.
     pub max_table_cells: usize,
     /// Largest number of waypoints in one mission file.
@@ -148,6 +159,7 @@ impl From<&AppConfig> for Limits {
         Self {
             max_samples: config.max_samples,
             max_waypoints: config.max_waypoints,
+            max_trip_targets: config.max_trip_targets,
             max_table_cells: config.max_table_cells,
             max_mission_items: config.max_mission_items,
         }
@@ -223,6 +235,7 @@ fn routes_and_doc() -> (Router<Arc<AppState>>, utoipa::openapi::OpenApi) {
         .routes(routes!(plan::plan))
         .routes(routes!(missions::route))
         .routes(routes!(missions::table))
+        .routes(routes!(trips::trip))
         .routes(routes!(probes::healthz))
         .routes(routes!(probes::readyz))
         .routes(routes!(probes::metrics_text))

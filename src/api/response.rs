@@ -3,12 +3,12 @@
 use super::dto::{
     AltitudeRangeDto, ArcDto, ArcKindDto, CandidateDto, CandidateId, ClimbRangeDto, FieldError, LegDto,
     PlanResponse, RootDto, RouteResponse, RouteSampleDto, SampleDto, StraightDto, TableResponse,
-    TurnRadiusDto, Vec3, VerificationDto,
+    TripResponse, TurnRadiusDto, Vec3, VerificationDto,
 };
 use super::error::ApiError;
 use super::validate::{PlanInput, RouteInput};
 use crate::export::to_geodetic;
-use crate::mission::{Route, Table};
+use crate::mission::{Route, Table, Trip};
 use crate::model::{FlightLimits, Origin, Vehicle, Wind};
 use crate::path::{
     PathPose, altitude_range_drifting, climb_range, optimal_within_drifting, sample, within_drifting,
@@ -271,6 +271,33 @@ pub fn route_response(input: &RouteInput, route: &Route) -> RouteResponse {
         legs,
         turn_radius: turn_radius(input.mission.vehicle()),
         samples: input.sample_step.map(|step| route_samples(route, step, &flight, wind.as_ref())),
+    }
+}
+
+/// The response for `trip` of a trip request, whose route request is `input` (the targets in
+/// visiting order): the route's response with target indices.
+pub fn trip_response(input: &RouteInput, trip: &Trip) -> TripResponse {
+    let route = route_response(input, &trip.route);
+    let order = &trip.order;
+    let target = |k: usize| order[k % order.len()];
+    let mut directions = vec![Vec3([0.0; 3]); order.len()];
+    for (k, d) in route.directions.into_iter().take(order.len()).enumerate() {
+        directions[order[k]] = d;
+    }
+    let legs = route
+        .legs
+        .into_iter()
+        .map(|leg| LegDto { from: target(leg.from), to: target(leg.to), ..leg })
+        .collect();
+    TripResponse {
+        order: order.clone(),
+        length: route.length,
+        duration: route.duration,
+        directions,
+        legs,
+        turn_radius: route.turn_radius,
+        samples: route.samples,
+        complete: trip.complete,
     }
 }
 

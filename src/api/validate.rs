@@ -7,10 +7,10 @@ use nalgebra::Vector3;
 
 use super::dto::{
     AltitudeLimitsDto, ClimbLimitsDto, DirectionFrameDto, FieldError, OriginDto, PlanRequest, PoseDto,
-    RouteRequest, TableRequest, Vec3, VehicleDto,
+    RouteRequest, TableRequest, TripEndDto, TripRequest, TripStartDto, Vec3, VehicleDto, WaypointDto,
 };
 use super::error::ApiError;
-use crate::mission::{Mission, Waypoint};
+use crate::mission::{Mission, TripShape, Waypoint};
 use crate::model::{
     AltitudeLimits, ClimbLimits, End, FlightLimits, MAX_COORDINATE, ModelError, Origin, Pose, Problem,
     STANDARD_GRAVITY, Vehicle, Wind, out_of_range, unit_direction,
@@ -145,27 +145,53 @@ impl RouteInput {
     }
 }
 
-/// Validates a route request with at most `max_waypoints` waypoints.
-///
-/// # Errors
-/// [`ApiError::Invalid`] with every offending field: the waypoint count (`/waypoints`), each bad
-/// position or direction, the vehicle, `sample_step`, and each consecutive pair no farther apart
-/// than `4 r_v` (or beyond `1e7 r_v`) at the second waypoint's `position`.
-pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput, ApiError> {
+/// What routes and trips share: their points and their optional fields, taken from either
+/// request.
+struct MissionFields<'a> {
+    /// The points, and where they are in the request (`/waypoints`, `/targets`).
+    points: &'a [WaypointDto],
+    at: &'static str,
+    /// How a count error names them: "a route needs 2 to N waypoints".
+    needs: &'static str,
+    max: usize,
+    vehicle: &'a VehicleDto,
+    sample_step: Option<f64>,
+    climb_angle_limits: Option<ClimbLimitsDto>,
+    altitude_limits: Option<AltitudeLimitsDto>,
+    origin: Option<OriginDto>,
+    chord_tolerance: Option<f64>,
+    wind: Option<&'a Vec3>,
+    direction_frame: Option<DirectionFrameDto>,
+}
+
+/// [`MissionFields`] validated: the points with their directions in the air frame.
+struct ParsedMission {
+    points: Vec<Waypoint>,
+    vehicle: Vehicle,
+    limits: FlightLimits,
+    wind: Option<Wind>,
+    sample_step: Option<f64>,
+    airspeed: Option<f64>,
+    export: ExportInput,
+    ground_directions: bool,
+}
+
+/// Validates the fields routes and trips share, collecting every field error.
+fn parse_mission(f: MissionFields) -> Result<ParsedMission, ApiError> {
     let mut errors = Vec::new();
-    let count = req.waypoints.len();
-    if !(2..=max_waypoints).contains(&count) {
+    let count = f.points.len();
+    if !(2..=f.max).contains(&count) {
         errors.push(FieldError {
-            pointer: "/waypoints".into(),
-            detail: format!("a route needs 2 to {max_waypoints} waypoints, got {count}"),
+            pointer: f.at.into(),
+            detail: format!("{} 2 to {}, got {count}", f.needs, f.max),
         });
     }
-    let waypoints: Vec<Option<Waypoint>> = req
-        .waypoints
+    let points: Vec<Option<Waypoint>> = f
+        .points
         .iter()
         .enumerate()
         .map(|(i, w)| {
-            let at = format!("/waypoints/{i}");
+            let at = format!("{}/{i}", f.at);
             let position = position(&w.position, &at, &mut errors);
             let direction = match &w.direction {
                 Some(d) => direction(d, &at, &mut errors).map(Some),
@@ -174,23 +200,48 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
             Some(Waypoint { position: position?, direction: direction? })
         })
         .collect();
-    let vehicle = vehicle(&req.vehicle, &mut errors);
-    let sample_step = sample_step(req.sample_step, &mut errors);
-    let limits = flight_limits(req.climb_angle_limits, req.altitude_limits, &mut errors);
-    let export = export_input(req.origin, req.chord_tolerance, &mut errors);
-    let wind = wind(req.wind.as_ref(), known_airspeed(&req.vehicle), &mut errors);
-    let (Some(mut waypoints), Some(vehicle), Some(limits), Some(wind), true) =
-        (waypoints.into_iter().collect::<Option<Vec<_>>>(), vehicle, limits, wind, errors.is_empty())
+    let vehicle = vehicle(f.vehicle, &mut errors);
+    let sample_step = sample_step(f.sample_step, &mut errors);
+    let limits = flight_limits(f.climb_angle_limits, f.altitude_limits, &mut errors);
+    let export = export_input(f.origin, f.chord_tolerance, &mut errors);
+    let airspeed = known_airspeed(f.vehicle);
+    let wind = wind(f.wind, airspeed, &mut errors);
+    let (Some(mut points), Some(vehicle), Some(limits), Some(wind), true) =
+        (points.into_iter().collect::<Option<Vec<_>>>(), vehicle, limits, wind, errors.is_empty())
     else {
         return Err(ApiError::Invalid(errors));
     };
-    let ground_directions = ground_frame(req.direction_frame, wind);
+    let ground_directions = ground_frame(f.direction_frame, wind);
     if let (true, Some(w)) = (ground_directions, wind) {
-        for waypoint in &mut waypoints {
-            waypoint.direction = waypoint.direction.map(|d| w.air_direction(&d));
+        for point in &mut points {
+            point.direction = point.direction.map(|d| w.air_direction(&d));
         }
     }
-    let mission = Mission::new(waypoints, vehicle).map_err(|legs| {
+    Ok(ParsedMission { points, vehicle, limits, wind, sample_step, airspeed, export, ground_directions })
+}
+
+/// Validates a route request with at most `max_waypoints` waypoints.
+///
+/// # Errors
+/// [`ApiError::Invalid`] with every offending field: the waypoint count (`/waypoints`), each bad
+/// position or direction, the vehicle, `sample_step`, and each consecutive pair no farther apart
+/// than `4 r_v` (or beyond `1e7 r_v`) at the second waypoint's `position`.
+pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput, ApiError> {
+    let parsed = parse_mission(MissionFields {
+        points: &req.waypoints,
+        at: "/waypoints",
+        needs: "a route needs",
+        max: max_waypoints,
+        vehicle: &req.vehicle,
+        sample_step: req.sample_step,
+        climb_angle_limits: req.climb_angle_limits,
+        altitude_limits: req.altitude_limits,
+        origin: req.origin,
+        chord_tolerance: req.chord_tolerance,
+        wind: req.wind.as_ref(),
+        direction_frame: req.direction_frame,
+    })?;
+    let mission = Mission::new(parsed.points, parsed.vehicle).map_err(|legs| {
         ApiError::Invalid(
             legs.iter()
                 .map(|e| FieldError {
@@ -201,11 +252,86 @@ pub fn route_input(req: RouteRequest, max_waypoints: usize) -> Result<RouteInput
         )
     })?;
     Ok(RouteInput {
-        mission: mission.with_limits(limits).with_wind(wind),
-        sample_step,
-        airspeed: known_airspeed(&req.vehicle),
-        export,
-        ground_directions,
+        mission: mission.with_limits(parsed.limits).with_wind(parsed.wind),
+        sample_step: parsed.sample_step,
+        airspeed: parsed.airspeed,
+        export: parsed.export,
+        ground_directions: parsed.ground_directions,
+    })
+}
+
+/// A validated trip request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TripInput {
+    /// The targets, directions in the air frame.
+    pub targets: Vec<Waypoint>,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The limits every leg keeps to.
+    pub limits: FlightLimits,
+    /// The wind, when one was given that is not zero.
+    pub wind: Option<Wind>,
+    /// Where the trip starts and ends.
+    pub shape: TripShape,
+    /// Sampling step in metres, if samples were asked for.
+    pub sample_step: Option<f64>,
+    /// The airspeed when the request gave it (m/s).
+    pub airspeed: Option<f64>,
+    /// What the request says about exports.
+    pub export: ExportInput,
+    /// Whether directions are ground courses (in a wind).
+    pub ground_directions: bool,
+}
+
+impl TripInput {
+    /// The route request a trip's chosen order makes: its answer is that route's.
+    pub fn route_input(&self, mission: Mission) -> RouteInput {
+        RouteInput {
+            mission,
+            sample_step: self.sample_step,
+            airspeed: self.airspeed,
+            export: self.export,
+            ground_directions: self.ground_directions,
+        }
+    }
+}
+
+/// Validates a trip request with at most `max_targets` targets. Targets within `4 r_v` of each
+/// other are allowed: the search never flies them consecutively.
+///
+/// # Errors
+/// [`ApiError::Invalid`] with every offending field, as for a route (at `/targets`).
+pub fn trip_input(req: TripRequest, max_targets: usize) -> Result<TripInput, ApiError> {
+    let parsed = parse_mission(MissionFields {
+        points: &req.targets,
+        at: "/targets",
+        needs: "a trip needs",
+        max: max_targets,
+        vehicle: &req.vehicle,
+        sample_step: req.sample_step,
+        climb_angle_limits: req.climb_angle_limits,
+        altitude_limits: req.altitude_limits,
+        origin: req.origin,
+        chord_tolerance: req.chord_tolerance,
+        wind: req.wind.as_ref(),
+        direction_frame: req.direction_frame,
+    })?;
+    let roundtrip = req.roundtrip.unwrap_or(true);
+    let shape = TripShape {
+        roundtrip,
+        start_first: roundtrip || req.start.unwrap_or_default() == TripStartDto::First,
+        end_last: !roundtrip && req.end.unwrap_or_default() == TripEndDto::Last,
+    };
+    Ok(TripInput {
+        targets: parsed.points,
+        vehicle: parsed.vehicle,
+        limits: parsed.limits,
+        wind: parsed.wind,
+        shape,
+        sample_step: parsed.sample_step,
+        airspeed: parsed.airspeed,
+        export: parsed.export,
+        ground_directions: parsed.ground_directions,
     })
 }
 

@@ -5,12 +5,14 @@
 //!   left free (a layered graph over candidate headings, then a local refinement).
 //! - [`table`]: the optimal CSC length between every ordered pair of poses, for a mission planner
 //!   that orders its targets itself.
+//! - [`trip`]: the order of a set of targets and their free directions chosen together, routed.
 //!
 //! Pure and synchronous, like the solver; the work is parallel over plans with rayon (on the pool
 //! the caller runs it in) and checks a [`Deadline`] between plans.
 
 pub mod route;
 pub mod table;
+pub mod trip;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -23,6 +25,7 @@ use crate::solver::{CscType, Plan};
 
 pub use route::{Leg, Route, RouteError, RouteOptions, route};
 pub use table::{Table, table, table_of};
+pub use trip::{Trip, TripError, TripOptions, TripShape, trip};
 
 /// A waypoint: a position, and a direction unless the route may choose it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +64,7 @@ pub struct Mission {
     vehicle: Vehicle,
     limits: FlightLimits,
     wind: Option<Wind>,
+    closed: bool,
 }
 
 /// A direction for checking what does not depend on directions.
@@ -87,7 +91,7 @@ impl Mission {
             })
             .collect();
         if errors.is_empty() {
-            Ok(Self { waypoints, vehicle, limits: FlightLimits::default(), wind: None })
+            Ok(Self { waypoints, vehicle, limits: FlightLimits::default(), wind: None, closed: false })
         } else {
             Err(errors)
         }
@@ -115,6 +119,21 @@ impl Mission {
     /// The wind every leg is flown through (`None`: still air).
     pub fn wind(&self) -> Option<Wind> {
         self.wind
+    }
+
+    /// The same mission as a closed tour: its last waypoint is its first again, flown with the same
+    /// direction, so a free first direction is chosen once for both ends.
+    ///
+    /// # Panics
+    /// If the last waypoint is not the first (a caller's error, not a request's).
+    pub fn closed(self) -> Self {
+        assert_eq!(self.waypoints.first(), self.waypoints.last(), "a closed mission ends where it starts");
+        Self { closed: true, ..self }
+    }
+
+    /// Whether the last waypoint is the first again, with the same direction.
+    pub fn is_closed(&self) -> bool {
+        self.closed
     }
 
     /// The waypoints, in order.

@@ -131,9 +131,21 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
     }
     let k = options.azimuths.max(1);
     let mut out: Vec<_> = (0..k).map(|j| direction(TAU * j as f64 / k as f64, 0.0)).collect();
-    let (before, after) = (i.saturating_sub(1), (i + 1).min(waypoints.len() - 1));
-    // Consecutive waypoints are more than 4 r_v apart, so the chord is never zero.
-    out.push(Unit::new_normalize(waypoints[after].position - waypoints[before].position));
+    let last = waypoints.len() - 1;
+    // A closed tour's ends are one waypoint, between the second and the last but one.
+    let (before, after) = match (mission.is_closed(), i) {
+        (true, 0) => (last - 1, 1),
+        (true, i) if i == last => (last - 1, 1),
+        _ => (i.saturating_sub(1), (i + 1).min(last)),
+    };
+    // Consecutive waypoints are more than 4 r_v apart, so the chord is never zero (in a closed
+    // tour of two targets it is that one leg's chord, reversed at the other end).
+    let chord = waypoints[after].position - waypoints[before].position;
+    out.push(Unit::new_normalize(if chord.norm() > 0.0 {
+        chord
+    } else {
+        waypoints[1].position - waypoints[0].position
+    }));
     out
 }
 
@@ -163,60 +175,85 @@ pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> 
     Ok(Route { directions, legs, length, plans: work.plans() })
 }
 
-/// The best assignment of candidate directions, by dynamic programming over the layers.
+/// The best assignment of candidate directions, by dynamic programming over the layers. A closed
+/// tour runs one programme per candidate of its first waypoint (its last is the same waypoint with
+/// the same direction), over the same plans.
 fn layered_search(
     mission: &Mission,
     options: &RouteOptions,
     work: &Work,
 ) -> Result<Vec<Unit<Vector3<f64>>>, RouteError> {
     let n = mission.waypoints().len();
-    let layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options)).collect();
-    // best[a]: the shortest route to candidate a of the current layer; back[leg][b]: the candidate
-    // of waypoint `leg` on the shortest route to candidate b of waypoint `leg + 1`.
-    let mut best: Vec<f64> = vec![0.0; layers[0].len()];
-    let mut back: Vec<Vec<usize>> = Vec::with_capacity(n - 1);
+    let mut layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options)).collect();
+    if mission.is_closed() {
+        layers[n - 1] = layers[0].clone();
+    }
+    let starts = layers[0].len();
+    // One programme ("thread") per start candidate in a closed tour, one over all of them in an
+    // open route. best[t][a]: the shortest route of thread t to candidate a of the current layer;
+    // back[t][leg][b]: the candidate of waypoint `leg` on thread t's shortest route to candidate b
+    // of waypoint `leg + 1`.
+    let mut best: Vec<Vec<f64>> = if mission.is_closed() {
+        (0..starts).map(|t| (0..starts).map(|a| if a == t { 0.0 } else { f64::INFINITY }).collect()).collect()
+    } else {
+        vec![vec![0.0; starts]]
+    };
+    let mut back: Vec<Vec<Vec<usize>>> = vec![Vec::with_capacity(n - 1); best.len()];
     for leg in 0..n - 1 {
         let (from, to) = (&layers[leg], &layers[leg + 1]);
+        let reached: Vec<bool> = (0..from.len()).map(|a| best.iter().any(|b| b[a].is_finite())).collect();
         let costs = (0..from.len() * to.len())
             .into_par_iter()
             .map(|k| {
                 let (a, b) = (k / to.len(), k % to.len());
-                if !best[a].is_finite() {
+                if !reached[a] {
                     return Ok(None);
                 }
                 work.optimal_length(&mission.leg_problem(leg, from[a], to[b]))
             })
             .collect::<Result<Vec<_>, Stopped>>()?;
-        let mut next = vec![f64::INFINITY; to.len()];
-        let mut arg = vec![0; to.len()];
-        for (k, cost) in costs.iter().enumerate() {
-            let (a, b) = (k / to.len(), k % to.len());
-            if let Some(total) = cost.map(|c| best[a] + c)
-                && total < next[b]
-            {
-                next[b] = total;
-                arg[b] = a;
+        for (thread, arrows) in best.iter_mut().zip(back.iter_mut()) {
+            let mut next = vec![f64::INFINITY; to.len()];
+            let mut arg = vec![0; to.len()];
+            for (k, cost) in costs.iter().enumerate() {
+                let (a, b) = (k / to.len(), k % to.len());
+                if let Some(total) = cost.map(|c| thread[a] + c)
+                    && total < next[b]
+                {
+                    next[b] = total;
+                    arg[b] = a;
+                }
             }
+            arrows.push(arg);
+            *thread = next;
         }
-        if !next.iter().any(|c| c.is_finite()) {
+        if !best.iter().flatten().any(|c| c.is_finite()) {
             return Err(RouteError::NoPath { leg });
         }
-        back.push(arg);
-        best = next;
     }
-    let mut choice =
-        (0..best.len()).min_by(|&a, &b| best[a].total_cmp(&best[b])).expect("a layer has candidates");
+    // The best end: anywhere in an open route, thread t's own start candidate in a closed tour.
+    let ends: Vec<(usize, usize, f64)> = if mission.is_closed() {
+        (0..starts).map(|t| (t, t, best[t][t])).collect()
+    } else {
+        (0..best[0].len()).map(|b| (0, b, best[0][b])).collect()
+    };
+    let (thread, mut choice, total) =
+        ends.into_iter().min_by(|x, y| x.2.total_cmp(&y.2)).expect("a layer has candidates");
+    if !total.is_finite() {
+        return Err(RouteError::NoPath { leg: n - 2 });
+    }
     let mut chosen = vec![layers[n - 1][choice]];
     for leg in (0..n - 1).rev() {
-        choice = back[leg][choice];
+        choice = back[thread][leg][choice];
         chosen.push(layers[leg][choice]);
     }
     chosen.reverse();
     Ok(chosen)
 }
 
-/// The lengths of the (at most two) legs that touch waypoint `i` when it has direction `d`;
-/// infinite where a leg has no path.
+/// The lengths of the (at most two) legs that touch waypoint `i` when it has direction `d`
+/// (in a closed tour the first waypoint touches the first and the last leg); infinite where a leg
+/// has no path.
 fn local_cost(
     mission: &Mission,
     directions: &[Unit<Vector3<f64>>],
@@ -225,11 +262,15 @@ fn local_cost(
     work: &Work,
 ) -> Result<f64, Stopped> {
     let mut cost = 0.0;
-    if i > 0 {
-        cost +=
-            work.optimal_length(&mission.leg_problem(i - 1, directions[i - 1], d))?.unwrap_or(f64::INFINITY);
+    let last = directions.len() - 1;
+    // A closed tour's first waypoint is its last as well: it ends the last leg.
+    if i > 0 || mission.is_closed() {
+        let before = if i == 0 { last } else { i };
+        cost += work
+            .optimal_length(&mission.leg_problem(before - 1, directions[before - 1], d))?
+            .unwrap_or(f64::INFINITY);
     }
-    if i + 1 < directions.len() {
+    if i < last {
         cost += work.optimal_length(&mission.leg_problem(i, d, directions[i + 1]))?.unwrap_or(f64::INFINITY);
     }
     Ok(cost)
@@ -278,8 +319,15 @@ fn refine(
     work: &Work,
     directions: &mut [Unit<Vector3<f64>>],
 ) -> Result<(), Stopped> {
-    let free: Vec<usize> =
-        (0..directions.len()).filter(|&i| mission.waypoints()[i].direction.is_none()).collect();
+    let last = directions.len() - 1;
+    // A closed tour's last waypoint is its first: refined as the first, on its own (it touches
+    // the first and the last leg, which waypoints of either parity share).
+    let tied = mission.is_closed() && mission.waypoints()[0].direction.is_none();
+    let free: Vec<usize> = (0..directions.len())
+        .filter(|&i| {
+            mission.waypoints()[i].direction.is_none() && !(mission.is_closed() && (i == 0 || i == last))
+        })
+        .collect();
     let scale: f64 = mission.waypoints().windows(2).map(|w| (w[1].position - w[0].position).norm()).sum();
     for _ in 0..options.max_sweeps {
         let mut gained = 0.0;
@@ -293,6 +341,11 @@ fn refine(
                 directions[i] = d;
                 gained += gain;
             }
+        }
+        if tied {
+            let (d, gain) = refine_one(mission, directions, 0, options, work)?;
+            (directions[0], directions[last]) = (d, d);
+            gained += gain;
         }
         if gained <= 1e-9 * scale {
             break;

@@ -15,7 +15,8 @@
 //!    `r_v` and the straight is at most `|D| + 4 r_v`, so `L(T) <= |Xf - X0 - w T| + (4 pi + 4) r_v`
 //!    and `F < 0` beyond `(|Xf - X0| + (4 pi + 4) r_v) / (V - |w|)`, wherever the type exists;
 //! 2. a scan of [`SCAN_STEPS`] + 1 equally spaced `T` over the bracket, one still-air plan each
-//!    (all four types at once), skipping `T` whose virtual goal is within `4 r_v` of the start;
+//!    (all four types at once), skipping `T` whose virtual goal is within `4 r_v` of the start,
+//!    and stopping once every type has its first zero;
 //! 3. for each type, the first pair of consecutive scanned `T` where the type exists at both and
 //!    `F` falls from positive to zero or below is refined by the Illinois method (regula falsi
 //!    that halves a stale end's value) until the bracket is below `1e-13 T`;
@@ -109,30 +110,37 @@ pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Resu
     };
     let times: Vec<f64> =
         (0..=SCAN_STEPS).map(|i| t_lo + (t_hi - t_lo) * i as f64 / SCAN_STEPS as f64).collect();
-    let mut scan: Vec<Option<Plan>> = Vec::with_capacity(times.len());
-    for &t in &times {
-        scan.push(at(t)?);
-    }
     let f = |plan: &Plan, kind: CscType, t: f64| plan.path(kind).map(|p| p.length - v * t);
     let mut found: [Option<(f64, CscPath)>; 4] = [None, None, None, None];
-    for kind in CscType::ALL {
-        let mut previous: Option<(f64, f64)> = None;
-        for (i, t) in times.iter().enumerate() {
-            let value = scan[i].as_ref().and_then(|p| f(p, kind, *t));
-            let root = match (previous, value) {
+    // The scan goes up in `T` for all four types at once and stops when each has its first zero:
+    // a type's zero depends only on the scan up to it, so the later `T` are not planned.
+    let mut previous: [Option<(f64, f64)>; 4] = [None; 4];
+    let mut done = [false; 4];
+    for &t in &times {
+        if done.iter().all(|d| *d) {
+            break;
+        }
+        let plan = at(t)?;
+        for kind in CscType::ALL {
+            let k = kind.index();
+            if done[k] {
+                continue;
+            }
+            let value = plan.as_ref().and_then(|p| f(p, kind, t));
+            let root = match (previous[k], value) {
                 (Some((ta, fa)), Some(fb)) if fa > 0.0 && fb <= 0.0 => {
-                    refine(&mut at, kind, v, (ta, fa), (*t, fb))?
+                    refine(&mut at, kind, v, (ta, fa), (t, fb))?
                 }
                 // The type vanishes (or the virtual goal comes within 4 r_v) after a positive F:
                 // F may reach zero just before, so look there.
-                (Some((ta, fa)), None) if fa > 0.0 => before_vanishing(&mut at, kind, v, (ta, fa), *t)?,
+                (Some((ta, fa)), None) if fa > 0.0 => before_vanishing(&mut at, kind, v, (ta, fa), t)?,
                 _ => None,
             };
             if root.is_some() {
-                found[kind.index()] = root;
-                break;
+                found[k] = root;
+                done[k] = true;
             }
-            previous = value.map(|fv| (*t, fv));
+            previous[k] = value.map(|fv| (t, fv));
         }
     }
     let mut arrivals = [None; 4];

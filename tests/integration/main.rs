@@ -22,6 +22,7 @@ mod solver_reference;
 mod solver_roots;
 mod solver_translation;
 mod solver_verifier;
+mod trips;
 mod viewer;
 mod wind;
 mod wind_missions;

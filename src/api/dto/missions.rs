@@ -191,3 +191,110 @@ pub struct TableResponse {
     /// The vehicle's minimum turn radii.
     pub turn_radius: TurnRadiusDto,
 }
+
+/// Where an open trip may start: at the first target (`first`, the default) or at any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+#[schema(as = TripStart)]
+pub enum TripStartDto {
+    /// At target 0.
+    #[default]
+    First,
+    /// At whichever target makes the trip shortest.
+    Any,
+}
+
+/// Where an open trip may end: at the last target (`last`) or at any (`any`, the default).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+#[schema(as = TripEnd)]
+pub enum TripEndDto {
+    /// At the last target of the request.
+    Last,
+    /// At whichever target makes the trip shortest.
+    #[default]
+    Any,
+}
+
+/// A trip request: targets in any order; the service chooses the order and the free directions.
+#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "targets": [
+        {"position": [0, 0, 0], "direction": [1, 0, 0]},
+        {"position": [1200, -200, 100]},
+        {"position": [600, 300, 50]},
+        {"position": [1800, 400, 120]}
+    ],
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+    "roundtrip": false
+}))]
+pub struct TripRequest {
+    /// 2 to the service's `--max-trip-targets` (default 100) targets, each a position and an
+    /// optional direction. Targets within `4 r_v` of each other are never flown consecutively.
+    pub targets: Vec<WaypointDto>,
+    /// The vehicle.
+    pub vehicle: VehicleDto,
+    /// Whether the trip returns to its first target, with the same direction (default true).
+    #[serde(default)]
+    pub roundtrip: Option<bool>,
+    /// Where the trip starts: `first` (target 0, the default) or `any`. A roundtrip's start does
+    /// not change its length: it starts at target 0.
+    #[serde(default)]
+    pub start: Option<TripStartDto>,
+    /// Where an open trip ends: `any` (the default) or `last` (the last target). Ignored for a
+    /// roundtrip.
+    #[serde(default)]
+    pub end: Option<TripEndDto>,
+    /// As for `/v1/route`: samples along the whole trip.
+    #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, example = 25.0)]
+    pub sample_step: Option<f64>,
+    /// As for `/v1/route`.
+    #[serde(default)]
+    pub climb_angle_limits: Option<ClimbLimitsDto>,
+    /// As for `/v1/route`.
+    #[serde(default)]
+    pub altitude_limits: Option<AltitudeLimitsDto>,
+    /// As for `/v1/route`: the order and the free directions are then chosen for the least total
+    /// time.
+    #[serde(default)]
+    pub wind: Option<Vec3>,
+    /// As for `/v1/route`.
+    #[serde(default)]
+    pub direction_frame: Option<DirectionFrameDto>,
+    /// As for `/v1/route`.
+    #[serde(default)]
+    pub origin: Option<OriginDto>,
+    /// As for `/v1/route`.
+    #[serde(default)]
+    #[schema(exclusive_minimum = 0.0, example = 5.0)]
+    pub chord_tolerance: Option<f64>,
+}
+
+/// The trip found: the targets' order and the route through them in that order.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct TripResponse {
+    /// Target indices in visiting order; `order[0]` is the target flown from. A roundtrip's
+    /// return to `order[0]` is not repeated.
+    pub order: Vec<usize>,
+    /// Total length, metres (in a wind, the air length: airspeed times `duration`).
+    pub length: f64,
+    /// Only with a known airspeed: total time, seconds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// One unit direction per target, in the request's order: given, or chosen.
+    pub directions: Vec<Vec3>,
+    /// The legs in visiting order; `from` and `to` are target indices (a roundtrip's last leg
+    /// goes back to `order[0]`).
+    pub legs: Vec<LegDto>,
+    /// The vehicle's minimum turn radii.
+    pub turn_radius: TurnRadiusDto,
+    /// Only with `sample_step`: samples along the whole trip, as on `/v1/route` (`leg` indexes
+    /// `legs`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub samples: Option<Vec<RouteSampleDto>>,
+    /// Whether the search ran to its end; `false` when the request's deadline cut it short and
+    /// this is the best trip found by then.
+    pub complete: bool,
+}

@@ -13,7 +13,8 @@ pub use flight::{
     AltitudeLimitsDto, AltitudeRangeDto, ClimbLimitsDto, ClimbRangeDto, DirectionFrameDto, OriginDto,
 };
 pub use missions::{
-    LegDto, RouteRequest, RouteResponse, RouteSampleDto, TableRequest, TableResponse, WaypointDto,
+    LegDto, RouteRequest, RouteResponse, RouteSampleDto, TableRequest, TableResponse, TripEndDto,
+    TripRequest, TripResponse, TripStartDto, WaypointDto,
 };
 use serde::{Deserialize, Serialize};
 use utoipa::openapi::schema::{ArrayBuilder, ObjectBuilder, OneOfBuilder, Schema, Type};

@@ -1,0 +1,560 @@
+//! Trips: the visiting order and the free directions chosen together (a 3D Dubins travelling
+//! salesman problem, in a wind when there is one).
+//!
+//! A trip is a route through its targets in an order the search chooses: its answer is always
+//! [`route`] of the chosen order, so every leg is a verified plan and the free directions are
+//! chosen and refined as a route's are. The search, in three stages:
+//! 1. **Headings and pair costs.** Each free target gets level headings at `K` azimuths (16 for
+//!    small trips, 8 for larger ones and in a wind; a given direction is its target's only
+//!    heading). The cost of a pair of targets is the `K x K` matrix of optimal lengths (in a wind,
+//!    air lengths, so times) between their headings, planned when first needed and kept. Targets
+//!    within `4 r_v` of each other are never consecutive.
+//! 2. **Orders.** An order is scored by the dynamic programme over the headings of its targets
+//!    (a route's layered graph without the chord and the refinement): closed tours run one
+//!    programme per heading of their first target. Up to [`TripOptions::exact_up_to`] targets,
+//!    every order is scored. Beyond, local search from the input order and from a nearest-
+//!    neighbour order: segment moves of 1 to 3 targets (Or-opt, either way round) and segment
+//!    reversals (2-opt), each scored by the full programme, so order and headings move together;
+//!    moves are tried next to each target's nearest neighbours. Then perturbations (a double
+//!    bridge of the best order, improved again), a fixed number, with a fixed seed.
+//! 3. **Routes.** The input order and the best orders get the full route search, and the
+//!    shortest route is the trip: so a trip is never longer than the route through its targets in
+//!    input order with the same ends. For small trips, orders are routed best score first while
+//!    their score is within [`TripOptions::exact_margin`] of the best route so far (a route is
+//!    never longer than its order's score, and the refinement gains less than that margin on the
+//!    missions measured), at most [`TripOptions::exact_routes`] ([`TripOptions::wind_routes`] in
+//!    a wind); for larger trips the best order found is routed.
+//!
+//! The search stops at a share of the deadline ([`TripOptions::search_share`]) with the best
+//! order found so far and routes it in the rest; [`Trip::complete`] says whether it ran to its end.
+
+use std::sync::OnceLock;
+use std::time::Instant;
+
+use nalgebra::{Unit, Vector3};
+use rayon::prelude::*;
+
+use super::route::direction;
+use super::{Mission, Route, RouteError, RouteOptions, Waypoint, Work, any_direction, route};
+use crate::deadline::{Deadline, Stopped};
+use crate::model::{FlightLimits, Problem, Vehicle, Wind};
+
+/// Where a trip starts and ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TripShape {
+    /// The tour returns to its first target, with the same direction.
+    pub roundtrip: bool,
+    /// The trip starts at target 0 (otherwise at any target; a roundtrip's start does not change
+    /// its length, so it starts at target 0).
+    pub start_first: bool,
+    /// An open trip ends at the last target (otherwise at any; ignored for a roundtrip).
+    pub end_last: bool,
+}
+
+/// How the search runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TripOptions {
+    /// Level headings per free target in the order search, beyond `exact_up_to` targets.
+    pub headings: usize,
+    /// Level headings per free target up to `exact_up_to` targets.
+    pub small_headings: usize,
+    /// Up to this many targets every order is scored.
+    pub exact_up_to: usize,
+    /// Small trips: orders are routed, best score first, while their score is within this
+    /// fraction of the best route found so far.
+    pub exact_margin: f64,
+    /// Small trips: at most this many orders get the full route search.
+    pub exact_routes: usize,
+    /// In a wind, where every plan is dozens of still-air plans: level headings per free target
+    /// in the order search, and at most this many orders routed.
+    pub wind_headings: usize,
+    /// See [`TripOptions::wind_headings`].
+    pub wind_routes: usize,
+    /// Moves are tried next to this many nearest neighbours of each target.
+    pub neighbours: usize,
+    /// Perturbations of the best order after the first local optimum, per target.
+    pub kicks_per_target: usize,
+    /// The share of the time left to the deadline the order search may take.
+    pub search_share: f64,
+}
+
+impl Default for TripOptions {
+    fn default() -> Self {
+        Self {
+            headings: 8,
+            small_headings: 16,
+            exact_up_to: 7,
+            exact_margin: 0.07,
+            exact_routes: 24,
+            wind_headings: 8,
+            wind_routes: 3,
+            neighbours: 10,
+            kicks_per_target: 2,
+            search_share: 0.6,
+        }
+    }
+}
+
+/// A trip: the order, the route through the targets in that order, and that route's mission.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trip {
+    /// Target indices in visiting order (a roundtrip's return to `order[0]` is not repeated).
+    pub order: Vec<usize>,
+    /// The mission in visiting order (closed for a roundtrip), as a route request would give it.
+    pub mission: Mission,
+    /// The route through it.
+    pub route: Route,
+    /// Whether the search ran to its end; `false` when the deadline cut it short and the trip is
+    /// the best found by then.
+    pub complete: bool,
+    /// How many still-air plans the search and its routes made.
+    pub plans: usize,
+}
+
+/// Why there is no trip.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TripError {
+    /// No order joins every consecutive pair of targets with a path: these targets are those of
+    /// the legs that have none in the best order found.
+    #[error("no order of the targets gives every leg a CSC path (targets {targets:?})")]
+    NoOrder {
+        /// The targets of the legs without a path, in increasing order.
+        targets: Vec<usize>,
+    },
+    /// The deadline passed before any trip was found.
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
+}
+
+/// A trip's search state: the targets, their headings, and the pair costs planned so far.
+struct Costs<'a> {
+    targets: &'a [Waypoint],
+    vehicle: Vehicle,
+    headings: Vec<Vec<Unit<Vector3<f64>>>>,
+    /// `pairs[i * n + j]`: the lengths between the headings of `i` and `j`, row-major in `i`'s.
+    pairs: Vec<OnceLock<Vec<f64>>>,
+    /// Whether `i` and `j` may be consecutive (farther apart than `4 r_v`, within range).
+    valid: Vec<bool>,
+    work: Work<'a>,
+}
+
+impl<'a> Costs<'a> {
+    fn new(targets: &'a [Waypoint], vehicle: Vehicle, headings: usize, work: Work<'a>) -> Self {
+        let n = targets.len();
+        let level: Vec<_> = (0..headings)
+            .map(|k| direction(std::f64::consts::TAU * k as f64 / headings as f64, 0.0))
+            .collect();
+        let headings =
+            targets.iter().map(|t| t.direction.map_or_else(|| level.clone(), |d| vec![d])).collect();
+        let valid = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k / n, k % n);
+                i != j
+                    && Problem::new(
+                        any_direction(targets[i].position),
+                        any_direction(targets[j].position),
+                        vehicle,
+                    )
+                    .is_ok()
+            })
+            .collect();
+        Self { targets, vehicle, headings, pairs: (0..n * n).map(|_| OnceLock::new()).collect(), valid, work }
+    }
+
+    fn n(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// The cost matrix from `i` to `j` (planned now if it was not yet); `None` for a pair that may
+    /// not be consecutive.
+    fn pair(&self, i: usize, j: usize) -> Result<Option<&[f64]>, Stopped> {
+        let k = i * self.n() + j;
+        if !self.valid[k] {
+            return Ok(None);
+        }
+        if let Some(costs) = self.pairs[k].get() {
+            return Ok(Some(costs));
+        }
+        let (from, to) = (&self.headings[i], &self.headings[j]);
+        let mut costs = Vec::with_capacity(from.len() * to.len());
+        for a in from {
+            for b in to {
+                let pose =
+                    |t: usize, d| crate::model::Pose { position: self.targets[t].position, direction: d };
+                let problem = Problem::new(pose(i, *a), pose(j, *b), self.vehicle).expect("a valid pair");
+                costs.push(self.work.optimal_length(&problem)?.unwrap_or(f64::INFINITY));
+            }
+        }
+        Ok(Some(self.pairs[k].get_or_init(|| costs)))
+    }
+
+    /// Plans the pairs `(i, j)` in parallel ahead of the search.
+    fn plan_pairs(&self, pairs: &[(usize, usize)]) -> Result<(), Stopped> {
+        pairs.par_iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))
+    }
+
+    /// The score of visiting `order`: the least total cost over the targets' headings, by dynamic
+    /// programming (infinite when a consecutive pair may not be consecutive or has no path). A
+    /// `closed` order returns to its first target with the same heading.
+    fn score(&self, order: &[usize], closed: bool) -> Result<f64, Stopped> {
+        let first = order[0];
+        let starts = self.headings[first].len();
+        let threads = if closed { starts } else { 1 };
+        let mut best_total = f64::INFINITY;
+        for thread in 0..threads {
+            let mut best: Vec<f64> =
+                (0..starts).map(|a| if !closed || a == thread { 0.0 } else { f64::INFINITY }).collect();
+            let legs = order.len() - usize::from(!closed);
+            for k in 0..legs {
+                let (i, j) = (order[k], order[(k + 1) % order.len()]);
+                let Some(costs) = self.pair(i, j)? else { return Ok(f64::INFINITY) };
+                let width = self.headings[j].len();
+                let mut next = vec![f64::INFINITY; width];
+                for (a, &so_far) in best.iter().enumerate().filter(|(_, c)| c.is_finite()) {
+                    for (b, slot) in next.iter_mut().enumerate() {
+                        *slot = slot.min(so_far + costs[a * width + b]);
+                    }
+                }
+                best = next;
+            }
+            let total =
+                if closed { best[thread] } else { best.iter().copied().fold(f64::INFINITY, f64::min) };
+            best_total = best_total.min(total);
+        }
+        Ok(best_total)
+    }
+
+    /// Each target's nearest other targets that may follow it, by distance.
+    fn nearest(&self, count: usize) -> Vec<Vec<usize>> {
+        let n = self.n();
+        (0..n)
+            .map(|i| {
+                let mut others: Vec<usize> = (0..n).filter(|&j| self.valid[i * n + j]).collect();
+                let distance = |j: usize| (self.targets[j].position - self.targets[i].position).norm();
+                others.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+                others.truncate(count);
+                others
+            })
+            .collect()
+    }
+}
+
+/// The movable positions of an order of `n` targets: `lo..hi`.
+fn movable(n: usize, shape: &TripShape) -> (usize, usize) {
+    let lo = usize::from(shape.roundtrip || shape.start_first);
+    let hi = if !shape.roundtrip && shape.end_last { n - 1 } else { n };
+    (lo, hi)
+}
+
+/// The order that starts at target 0 and goes on to the nearest target that may follow, keeping
+/// the last target last when it must be (the local search moves the start when it is free).
+fn nearest_neighbour_order(costs: &Costs, shape: &TripShape) -> Vec<usize> {
+    let n = costs.n();
+    let (lo, hi) = movable(n, shape);
+    let mut order: Vec<usize> = (0..n).collect();
+    let distance = |a: usize, b: usize| (costs.targets[a].position - costs.targets[b].position).norm();
+    for k in lo.max(1)..hi {
+        let from = order[k - 1];
+        let valid = |j: usize| costs.valid[from * n + j];
+        let pick = (k..hi)
+            .min_by(|&a, &b| {
+                (!valid(order[a]), distance(from, order[a]))
+                    .partial_cmp(&(!valid(order[b]), distance(from, order[b])))
+                    .expect("finite distances")
+            })
+            .expect("a position left");
+        order.swap(k, pick);
+    }
+    order
+}
+
+/// A small pseudo-random generator (SplitMix64) for the perturbations: fixed seed, so a trip is
+/// the same for the same request.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn below(&mut self, n: usize) -> usize {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) % n as u64) as usize
+    }
+}
+
+/// Local search of `order` within the movable positions: the first improving Or-opt or 2-opt
+/// move is taken, until none improves or the deadline. Returns the order's score.
+fn improve(
+    costs: &Costs,
+    order: &mut Vec<usize>,
+    shape: &TripShape,
+    near: &[Vec<usize>],
+    deadline: &Deadline,
+) -> Result<f64, Stopped> {
+    let closed = shape.roundtrip;
+    let (lo, hi) = movable(order.len(), shape);
+    let mut current = costs.score(order, closed)?;
+    let is_near = |a: usize, b: usize| near[a].contains(&b) || near[b].contains(&a);
+    let mut improved = true;
+    while improved {
+        improved = false;
+        deadline.check()?;
+        // 2-opt: reverse order[a..=b] when its new first neighbour is near.
+        'reversals: for a in lo..hi {
+            for b in a + 1..hi {
+                if a > 0 && !is_near(order[a - 1], order[b]) {
+                    continue;
+                }
+                order[a..=b].reverse();
+                let score = costs.score(order, closed)?;
+                if score < current - 1e-12 * current.abs() {
+                    current = score;
+                    improved = true;
+                    break 'reversals;
+                }
+                order[a..=b].reverse();
+            }
+        }
+        // Or-opt: move order[a..a + len] elsewhere in the movable range, either way round.
+        'moves: for len in 1..=3 {
+            for a in lo..hi.saturating_sub(len - 1) {
+                let segment: Vec<usize> = order[a..a + len].to_vec();
+                let mut rest: Vec<usize> = order.clone();
+                rest.drain(a..a + len);
+                for at in lo..=hi - len {
+                    if at == a {
+                        continue;
+                    }
+                    let before = if at > 0 { Some(rest[at - 1]) } else { None };
+                    if before.is_some_and(|x| !is_near(x, segment[0]) && !is_near(x, segment[len - 1])) {
+                        continue;
+                    }
+                    for reversed in [false, true] {
+                        let mut candidate = rest.clone();
+                        if reversed {
+                            candidate.splice(at..at, segment.iter().rev().copied());
+                        } else {
+                            candidate.splice(at..at, segment.iter().copied());
+                        }
+                        let score = costs.score(&candidate, closed)?;
+                        if score < current - 1e-12 * current.abs() {
+                            (current, *order) = (score, candidate);
+                            improved = true;
+                            break 'moves;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(current)
+}
+
+/// Every order of the movable positions, scored, best first.
+fn every_order(costs: &Costs, shape: &TripShape) -> Result<Vec<(f64, Vec<usize>)>, Stopped> {
+    let n = costs.n();
+    let (lo, hi) = movable(n, shape);
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut out = Vec::new();
+    // Heap's algorithm over order[lo..hi].
+    let m = hi - lo;
+    let mut c = vec![0; m];
+    out.push((costs.score(&order, shape.roundtrip)?, order.clone()));
+    let mut i = 0;
+    while i < m {
+        if c[i] < i {
+            if i % 2 == 0 {
+                order.swap(lo, lo + i);
+            } else {
+                order.swap(lo + c[i], lo + i);
+            }
+            out.push((costs.score(&order, shape.roundtrip)?, order.clone()));
+            c[i] += 1;
+            i = 0;
+        } else {
+            c[i] = 0;
+            i += 1;
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// The mission of `targets` visited in `order`: closed for a roundtrip. `None` when a consecutive
+/// pair is too close or too far to be a leg.
+fn mission_of(
+    targets: &[Waypoint],
+    order: &[usize],
+    vehicle: Vehicle,
+    limits: FlightLimits,
+    wind: Option<Wind>,
+    roundtrip: bool,
+) -> Option<Mission> {
+    let mut waypoints: Vec<Waypoint> = order.iter().map(|&i| targets[i]).collect();
+    if roundtrip {
+        waypoints.push(targets[order[0]]);
+    }
+    let mission = Mission::new(waypoints, vehicle).ok()?.with_limits(limits).with_wind(wind);
+    Some(if roundtrip { mission.closed() } else { mission })
+}
+
+/// A deadline a `share` of the way from now to `deadline`, cancelled with it.
+fn share_of(deadline: &Deadline, share: f64) -> Deadline {
+    match deadline.remaining() {
+        Some(left) => deadline.sooner(Instant::now() + left.mul_f64(share)),
+        None => deadline.clone(),
+    }
+}
+
+/// The best trip through `targets` found by the search above.
+///
+/// The order search takes [`TripOptions::search_share`] of the time left to `deadline` (when it
+/// has one); the routes take the rest.
+///
+/// # Errors
+/// [`TripError::NoOrder`] when no order the search found gives every leg a path;
+/// [`TripError::Stopped`] when the deadline passes before any trip is routed.
+pub fn trip(
+    targets: &[Waypoint],
+    vehicle: Vehicle,
+    limits: FlightLimits,
+    wind: Option<Wind>,
+    shape: TripShape,
+    options: &TripOptions,
+    deadline: &Deadline,
+) -> Result<Trip, TripError> {
+    let n = targets.len();
+    let small = n <= options.exact_up_to;
+    let search_deadline = share_of(deadline, options.search_share);
+    let work = Work::new(&search_deadline, limits, wind);
+    let headings = match (wind, small) {
+        (Some(_), _) => options.wind_headings,
+        (None, true) => options.small_headings,
+        (None, false) => options.headings,
+    };
+    let routes = if wind.is_some() { options.wind_routes } else { options.exact_routes };
+    let costs = Costs::new(targets, vehicle, headings.max(1), work);
+    let near = costs.nearest(options.neighbours.max(1));
+    let identity: Vec<usize> = (0..n).collect();
+    // The orders to route, with their scores, best first (the input order is routed as well).
+    let mut chosen: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut complete = true;
+    let searched: Result<(), Stopped> = (|| {
+        if small {
+            let all: Vec<(usize, usize)> = (0..n * n).map(|k| (k / n, k % n)).collect();
+            costs.plan_pairs(&all)?;
+            let scored = every_order(&costs, &shape)?;
+            chosen.extend(scored.into_iter().take_while(|(s, _)| s.is_finite()).take(routes));
+            return Ok(());
+        }
+        let pairs: Vec<(usize, usize)> =
+            (0..n).flat_map(|i| near[i].iter().flat_map(move |&j| [(i, j), (j, i)])).collect();
+        costs.plan_pairs(&pairs)?;
+        let mut best: Option<(f64, Vec<usize>)> = None;
+        for start in [nearest_neighbour_order(&costs, &shape), identity.clone()] {
+            let mut order = start;
+            let score = improve(&costs, &mut order, &shape, &near, &search_deadline);
+            let score = match score {
+                Ok(s) => s,
+                Err(stopped) => {
+                    // Keep what the search has: the order as it stands is at least as good.
+                    let s = costs.score(&order, shape.roundtrip).unwrap_or(f64::INFINITY);
+                    if best.as_ref().is_none_or(|b| s < b.0) {
+                        best = Some((s, order));
+                    }
+                    chosen.extend(best);
+                    return Err(stopped);
+                }
+            };
+            if best.as_ref().is_none_or(|b| score < b.0) {
+                best = Some((score, order));
+            }
+        }
+        let (mut best_score, mut best_order) = best.expect("two starts");
+        let (lo, hi) = movable(n, &shape);
+        let mut rng = SplitMix(0x7269_7073);
+        for _ in 0..options.kicks_per_target * n {
+            if hi - lo < 8 {
+                break;
+            }
+            // A double bridge: cut the movable part in four and swap the middle two.
+            let mut cuts = [
+                lo + 1 + rng.below(hi - lo - 1),
+                lo + 1 + rng.below(hi - lo - 1),
+                lo + 1 + rng.below(hi - lo - 1),
+            ];
+            cuts.sort_unstable();
+            let [p, q, r] = cuts;
+            if p == q || q == r {
+                continue;
+            }
+            let mut order: Vec<usize> = best_order[..p].to_vec();
+            order.extend_from_slice(&best_order[q..r]);
+            order.extend_from_slice(&best_order[p..q]);
+            order.extend_from_slice(&best_order[r..]);
+            match improve(&costs, &mut order, &shape, &near, &search_deadline) {
+                Ok(score) if score < best_score => (best_score, best_order) = (score, order),
+                Ok(_) => {}
+                Err(stopped) => {
+                    chosen.push((best_score, best_order));
+                    return Err(stopped);
+                }
+            }
+        }
+        chosen.push((best_score, best_order));
+        Ok(())
+    })();
+    if searched.is_err() {
+        complete = false;
+    }
+    // The routes, on the whole deadline: the input order's first, then the chosen ones best first,
+    // those of a small trip while their score is within the margin of the best route so far (a
+    // route is never longer than its order's score, and its refinement rarely gains more).
+    chosen.retain(|(_, order)| *order != identity);
+    let orders = std::iter::once((f64::NEG_INFINITY, identity)).chain(chosen);
+    let mut best: Option<(Route, Mission, Vec<usize>)> = None;
+    let mut no_path: Option<Vec<usize>> = None;
+    let mut plans = costs.work.plans();
+    for (score, order) in orders {
+        if small && best.as_ref().is_some_and(|b| score > b.0.length * (1.0 + options.exact_margin)) {
+            break;
+        }
+        let Some(mission) = mission_of(targets, &order, vehicle, limits, wind, shape.roundtrip) else {
+            continue;
+        };
+        match route(&mission, &RouteOptions::default(), deadline) {
+            Ok(r) => {
+                plans += r.plans;
+                if best.as_ref().is_none_or(|b| r.length < b.0.length) {
+                    best = Some((r, mission, order));
+                }
+            }
+            Err(RouteError::NoPath { leg }) => {
+                let at = |k: usize| order[k % order.len()];
+                no_path.get_or_insert_with(|| vec![at(leg), at(leg + 1)]);
+            }
+            Err(RouteError::Stopped(s)) => {
+                if best.is_none() {
+                    return Err(TripError::Stopped(s));
+                }
+                complete = false;
+                break;
+            }
+        }
+    }
+    match best {
+        Some((route, mission, order)) => Ok(Trip { order, mission, route, complete, plans }),
+        None => {
+            let mut targets = no_path.unwrap_or_else(|| unorderable(&costs));
+            targets.sort_unstable();
+            targets.dedup();
+            Err(TripError::NoOrder { targets })
+        }
+    }
+}
+
+/// The targets that crowd the others out: those within `4 r_v` of another target.
+fn unorderable(costs: &Costs) -> Vec<usize> {
+    let n = costs.n();
+    (0..n).filter(|&i| (0..n).any(|j| j != i && !costs.valid[i * n + j])).collect()
+}
