@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Reads every export format back with a third-party parser and compares its points with the JSON
-response's, for a plan and for a route: GeoJSON with the `geojson` package, KML with `lxml`, WPL
+response's, for a plan and a route in still air and in a wind (where the JSON samples, and so the
+files, are over the ground) and for a trip: GeoJSON with the `geojson` package, KML with `lxml`, WPL
 with pymavlink's `MAVWPLoader`, the QGroundControl plan as JSON with the fields QGC reads, CSV with
 Python's `csv` module.
 
@@ -38,6 +39,23 @@ ROUTE = {
         {"position": [600, 300, 50]},
         {"position": [1200, -200, 100]},
         {"position": [1800, 400, 120], "direction": [0, 1, 0]},
+    ],
+    "vehicle": VEHICLE,
+    "origin": ORIGIN,
+    "sample_step": 25.0,
+    "chord_tolerance": 5.0,
+}
+# In a wind of a third of the airspeed the samples, and so every export, are over the ground.
+WIND = [4.0, -3.0, 0.2]
+WIND_PLAN = dict(PLAN, wind=WIND)
+WIND_ROUTE = dict(ROUTE, wind=WIND)
+TRIP = {
+    "targets": [
+        {"position": [0, 0, 0], "direction": [1, 0, 0]},
+        {"position": [1200, -200, 100]},
+        {"position": [600, 300, 50]},
+        {"position": [1800, 400, 120]},
+        {"position": [900, 900, 80]},
     ],
     "vehicle": VEHICLE,
     "origin": ORIGIN,
@@ -109,6 +127,9 @@ def check_geojson(path, body, tracks):
     points = [f for f in collection["features"] if f["geometry"]["type"] == "Point"]
     if path == "/v1/route" and len(points) != len(body["waypoints"]):
         fail(f"{path} geojson: {len(points)} waypoint Points for {len(body['waypoints'])} waypoints")
+    # A roundtrip's route returns to its first target: one Point more than targets.
+    if path == "/v1/trip" and len(points) != len(body["targets"]) + 1:
+        fail(f"{path} geojson: {len(points)} waypoint Points for {len(body['targets'])} targets and the return")
 
 
 def check_kml(path, body, tracks):
@@ -183,7 +204,7 @@ def check_missions(path, body, tracks):
 
 
 def mission_track(path, body):
-    if path == "/v1/route":
+    if path != "/v1/plan":
         return "route"
     _, text = post(path, body)
     return json.loads(text)["optimal"]
@@ -226,7 +247,14 @@ def main():
     # The geojson package rounds coordinates to 6 decimals (about 0.1 m) when it builds geometries;
     # the service writes them in full, and the comparison is of the full numbers.
     geojson.geometry.DEFAULT_PRECISION = 17
-    for path, body in (("/v1/plan", PLAN), ("/v1/route", ROUTE)):
+    cases = (
+        ("/v1/plan", PLAN),
+        ("/v1/route", ROUTE),
+        ("/v1/plan", WIND_PLAN),
+        ("/v1/route", WIND_ROUTE),
+        ("/v1/trip", TRIP),
+    )
+    for path, body in cases:
         response, tracks = json_tracks(path, body)
         check_geojson(path, body, tracks)
         check_kml(path, body, tracks)
