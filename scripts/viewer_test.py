@@ -8,6 +8,8 @@ Checks, each failing with what it saw:
   optimal one marked, and each entry toggling its path;
 - the canvas shows the four candidates' colours (the screenshot is the proof, saved for review);
 - a route body draws one legend entry per leg;
+- a wind plan shows each candidate's duration and draws every found one (over the ground), and a
+  trip body draws its legs and names its order;
 - a goal too close gives the 422 in #error (title, detail, pointer) and the drawing stays;
 - broken JSON in the editor is reported in #error without a request;
 - no console errors or page errors, and no request left the service's origin.
@@ -40,6 +42,23 @@ ROUTE = {
     "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
 }
 
+# The paper's example in a wind of a third of the airspeed, and a trip through five targets.
+WIND_PLAN = {
+    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
+    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+    "wind": [5.0, 0.0, 0.0],
+}
+TRIP = {
+    "targets": [
+        {"position": [0, 0, 0], "direction": [1, 0, 0]},
+        {"position": [1200, -200, 100]},
+        {"position": [600, 300, 50]},
+        {"position": [1800, 400, 120]},
+        {"position": [900, 900, 80]},
+    ],
+    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
+}
 
 class Failed(Exception):
     pass
@@ -142,6 +161,28 @@ def run(base: str, screenshot: Path) -> None:
         check(legs.count() == len(route["legs"]), f"route legs in the legend: {legs.count()}, /v1/route {len(route['legs'])}")
         summary = page.inner_text("#summary")
         check(f"{route['length']:.2f} m" in summary, f"route length in the summary: {summary!r}")
+
+        page.fill("#request", json.dumps(WIND_PLAN))
+        plan_and_wait(page)
+        wind = post(base, "/v1/plan", WIND_PLAN)
+        for candidate in (c for c in wind["candidates"] if c["found"]):
+            text = page.locator(f'#legend [data-candidate="{candidate["id"]}"]').inner_text()
+            want = f"{candidate['duration']:.2f} s"
+            check(want in text, f"{candidate['id']} duration in the wind legend: want {want!r}, got {text!r}")
+        summary = page.inner_text("#summary")
+        check("over the ground" in summary, f"a wind plan says what is drawn: {summary!r}")
+        counts = colour_pixels_of_page(page, screenshot.with_name("viewer-wind.png"))
+        found = [c["id"] for c in wind["candidates"] if c["found"]]
+        check(all(counts[k] >= 200 for k in found), f"each wind candidate visible: colour pixels {counts}")
+
+        page.fill("#request", json.dumps(TRIP))
+        plan_and_wait(page)
+        trip = post(base, "/v1/trip", TRIP)
+        legs = page.locator("#legend [data-leg]")
+        check(legs.count() == len(trip["legs"]), f"trip legs in the legend: {legs.count()}, /v1/trip {len(trip['legs'])}")
+        summary = page.inner_text("#summary")
+        order = " → ".join(str(i) for i in trip["order"])
+        check(order in summary and f"{trip['length']:.2f} m" in summary, f"the trip's order and length in the summary: {summary!r}")
 
         page.fill("#request", json.dumps(body))
         plan_and_wait(page)

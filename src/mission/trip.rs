@@ -72,6 +72,9 @@ pub struct TripOptions {
     pub wind_routes: usize,
     /// Moves are tried next to this many nearest neighbours of each target.
     pub neighbours: usize,
+    /// Up to this many targets every pair's costs are planned ahead of the search, in parallel;
+    /// beyond, those of near neighbours (the rest when the search first needs them).
+    pub full_matrix_up_to: usize,
     /// Perturbations of the best order after the first local optimum, per target.
     pub kicks_per_target: usize,
     /// The share of the time left to the deadline the order search may take.
@@ -89,7 +92,8 @@ impl Default for TripOptions {
             wind_headings: 8,
             wind_routes: 3,
             neighbours: 10,
-            kicks_per_target: 2,
+            full_matrix_up_to: 30,
+            kicks_per_target: 1,
             search_share: 0.6,
         }
     }
@@ -126,6 +130,10 @@ pub enum TripError {
     Stopped(#[from] Stopped),
 }
 
+/// Most headings a target may have in the order search (the programme's vectors live on the
+/// stack).
+const MAX_HEADINGS: usize = 32;
+
 /// A trip's search state: the targets, their headings, and the pair costs planned so far.
 struct Costs<'a> {
     targets: &'a [Waypoint],
@@ -135,16 +143,28 @@ struct Costs<'a> {
     pairs: Vec<OnceLock<Vec<f64>>>,
     /// Whether `i` and `j` may be consecutive (farther apart than `4 r_v`, within range).
     valid: Vec<bool>,
+    /// Whether a path flown backwards is as good as forwards (still air, climb limits symmetric):
+    /// then the cost from heading `a` of `i` to heading `b` of `j` is the cost from the opposite
+    /// of `b` at `j` to the opposite of `a` at `i`, and free pairs are planned one way only.
+    reversible: bool,
+    /// The number of level headings (opposite headings are half of it apart when it is even).
+    level: usize,
     work: Work<'a>,
 }
 
 impl<'a> Costs<'a> {
-    fn new(targets: &'a [Waypoint], vehicle: Vehicle, headings: usize, work: Work<'a>) -> Self {
+    fn new(
+        targets: &'a [Waypoint],
+        vehicle: Vehicle,
+        headings: usize,
+        reversible: bool,
+        work: Work<'a>,
+    ) -> Self {
         let n = targets.len();
         let level: Vec<_> = (0..headings)
             .map(|k| direction(std::f64::consts::TAU * k as f64 / headings as f64, 0.0))
             .collect();
-        let headings =
+        let headings: Vec<Vec<_>> =
             targets.iter().map(|t| t.direction.map_or_else(|| level.clone(), |d| vec![d])).collect();
         let valid = (0..n * n)
             .map(|k| {
@@ -158,7 +178,10 @@ impl<'a> Costs<'a> {
                     .is_ok()
             })
             .collect();
-        Self { targets, vehicle, headings, pairs: (0..n * n).map(|_| OnceLock::new()).collect(), valid, work }
+        let level = level.len();
+        let reversible = reversible && level.is_multiple_of(2);
+        let pairs = (0..n * n).map(|_| OnceLock::new()).collect();
+        Self { targets, vehicle, headings, pairs, valid, reversible, level, work }
     }
 
     fn n(&self) -> usize {
@@ -175,6 +198,13 @@ impl<'a> Costs<'a> {
         if let Some(costs) = self.pairs[k].get() {
             return Ok(Some(costs));
         }
+        if self.mirrored(i, j) {
+            let h = self.level;
+            let back = self.pair(j, i)?.expect("validity is symmetric");
+            let opposite = |a: usize| (a + h / 2) % h;
+            let costs = (0..h * h).map(|k| back[opposite(k % h) * h + opposite(k / h)]).collect();
+            return Ok(Some(self.pairs[k].get_or_init(|| costs)));
+        }
         let (from, to) = (&self.headings[i], &self.headings[j]);
         let mut costs = Vec::with_capacity(from.len() * to.len());
         for a in from {
@@ -188,40 +218,78 @@ impl<'a> Costs<'a> {
         Ok(Some(self.pairs[k].get_or_init(|| costs)))
     }
 
-    /// Plans the pairs `(i, j)` in parallel ahead of the search.
+    /// Whether the costs from `i` to `j` are those from `j` to `i` reversed: both targets free in
+    /// a reversible trip, and `i` the later one.
+    fn mirrored(&self, i: usize, j: usize) -> bool {
+        let free = |t: usize| self.targets[t].direction.is_none();
+        self.reversible && i > j && free(i) && free(j)
+    }
+
+    /// Plans the pairs `(i, j)` in parallel ahead of the search (the mirrored ones after, from
+    /// their reverses).
     fn plan_pairs(&self, pairs: &[(usize, usize)]) -> Result<(), Stopped> {
-        pairs.par_iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))
+        let (mirrored, planned): (Vec<_>, Vec<_>) = pairs.iter().partition(|&&(i, j)| self.mirrored(i, j));
+        planned.par_iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))?;
+        mirrored.iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))
     }
 
     /// The score of visiting `order`: the least total cost over the targets' headings, by dynamic
     /// programming (infinite when a consecutive pair may not be consecutive or has no path). A
-    /// `closed` order returns to its first target with the same heading.
+    /// `closed` order returns to its first target with the same heading: one programme per
+    /// heading of that target.
     fn score(&self, order: &[usize], closed: bool) -> Result<f64, Stopped> {
-        let first = order[0];
-        let starts = self.headings[first].len();
-        let threads = if closed { starts } else { 1 };
-        let mut best_total = f64::INFINITY;
-        for thread in 0..threads {
-            let mut best: Vec<f64> =
-                (0..starts).map(|a| if !closed || a == thread { 0.0 } else { f64::INFINITY }).collect();
-            let legs = order.len() - usize::from(!closed);
-            for k in 0..legs {
-                let (i, j) = (order[k], order[(k + 1) % order.len()]);
-                let Some(costs) = self.pair(i, j)? else { return Ok(f64::INFINITY) };
-                let width = self.headings[j].len();
-                let mut next = vec![f64::INFINITY; width];
-                for (a, &so_far) in best.iter().enumerate().filter(|(_, c)| c.is_finite()) {
-                    for (b, slot) in next.iter_mut().enumerate() {
-                        *slot = slot.min(so_far + costs[a * width + b]);
-                    }
-                }
-                best = next;
-            }
-            let total =
-                if closed { best[thread] } else { best.iter().copied().fold(f64::INFINITY, f64::min) };
-            best_total = best_total.min(total);
+        if !closed {
+            return self.chain(order, false, None);
         }
-        Ok(best_total)
+        let mut best = f64::INFINITY;
+        for start in 0..self.headings[order[0]].len() {
+            best = best.min(self.chain(order, true, Some(start))?);
+        }
+        Ok(best)
+    }
+
+    /// The heading of a closed order's first target in its best programme.
+    fn best_start(&self, order: &[usize]) -> Result<usize, Stopped> {
+        let mut best = (f64::INFINITY, 0);
+        for start in 0..self.headings[order[0]].len() {
+            let score = self.chain(order, true, Some(start))?;
+            if score < best.0 {
+                best = (score, start);
+            }
+        }
+        Ok(best.1)
+    }
+
+    /// One dynamic programme over `order`'s headings: from heading `start` of its first target
+    /// (every heading when `None`), and for a `closed` order back to that same heading.
+    fn chain(&self, order: &[usize], closed: bool, start: Option<usize>) -> Result<f64, Stopped> {
+        let mut best = [f64::INFINITY; MAX_HEADINGS];
+        let mut width = self.headings[order[0]].len();
+        match start {
+            Some(h) => best[h] = 0.0,
+            None => best[..width].fill(0.0),
+        }
+        let legs = order.len() - usize::from(!closed);
+        for k in 0..legs {
+            let (i, j) = (order[k], order[(k + 1) % order.len()]);
+            let Some(costs) = self.pair(i, j)? else { return Ok(f64::INFINITY) };
+            let next_width = self.headings[j].len();
+            let mut next = [f64::INFINITY; MAX_HEADINGS];
+            for (a, &so_far) in best[..width].iter().enumerate() {
+                if !so_far.is_finite() {
+                    continue;
+                }
+                let row = &costs[a * next_width..(a + 1) * next_width];
+                for (slot, cost) in next[..next_width].iter_mut().zip(row) {
+                    *slot = slot.min(so_far + cost);
+                }
+            }
+            (best, width) = (next, next_width);
+        }
+        Ok(match (closed, start) {
+            (true, Some(h)) => best[h],
+            _ => best[..width].iter().copied().fold(f64::INFINITY, f64::min),
+        })
     }
 
     /// Each target's nearest other targets that may follow it, by distance.
@@ -282,72 +350,106 @@ impl SplitMix {
     }
 }
 
-/// Local search of `order` within the movable positions: the first improving Or-opt or 2-opt
-/// move is taken, until none improves or the deadline. Returns the order's score.
+/// `order` with its segment `a..a + len` moved to position `at` of what is left (reversed if
+/// asked), written into `out`.
+fn moved(order: &[usize], a: usize, len: usize, at: usize, reversed: bool, out: &mut Vec<usize>) {
+    out.clear();
+    let segment = &order[a..a + len];
+    let put = |out: &mut Vec<usize>| {
+        if reversed {
+            out.extend(segment.iter().rev());
+        } else {
+            out.extend_from_slice(segment);
+        }
+    };
+    for (k, &x) in order[..a].iter().chain(&order[a + len..]).enumerate() {
+        if k == at {
+            put(out);
+        }
+        out.push(x);
+    }
+    if at == order.len() - len {
+        put(out);
+    }
+}
+
+/// Local search of `order` within the movable positions: every Or-opt and 2-opt move next to a
+/// near neighbour is tried in turn and taken when it lowers the score, pass after pass until a
+/// pass takes none, or the deadline. A closed order's moves are scored with its first target's
+/// heading held at the one its best programme has (the first target never moves), and the
+/// heading is chosen again after the passes. Returns the order's full score.
 fn improve(
     costs: &Costs,
-    order: &mut Vec<usize>,
+    order: &mut [usize],
     shape: &TripShape,
     near: &[Vec<usize>],
     deadline: &Deadline,
 ) -> Result<f64, Stopped> {
     let closed = shape.roundtrip;
     let (lo, hi) = movable(order.len(), shape);
-    let mut current = costs.score(order, closed)?;
     let is_near = |a: usize, b: usize| near[a].contains(&b) || near[b].contains(&a);
-    let mut improved = true;
-    while improved {
-        improved = false;
-        deadline.check()?;
-        // 2-opt: reverse order[a..=b] when its new first neighbour is near.
-        'reversals: for a in lo..hi {
-            for b in a + 1..hi {
-                if a > 0 && !is_near(order[a - 1], order[b]) {
-                    continue;
+    let mut candidate = Vec::with_capacity(order.len());
+    for _ in 0..4 {
+        let start = if closed { Some(costs.best_start(order)?) } else { None };
+        let eval = |o: &[usize]| costs.chain(o, closed, start);
+        let mut current = eval(order)?;
+        let better = |score: f64, current: f64| score < current - 1e-12 * current.abs();
+        let mut moved_any = false;
+        loop {
+            deadline.check()?;
+            let mut improved = false;
+            // 2-opt: reverse order[a..=b] when its new first neighbour is near.
+            for a in lo..hi {
+                for b in a + 1..hi {
+                    if a > 0 && !is_near(order[a - 1], order[b]) {
+                        continue;
+                    }
+                    order[a..=b].reverse();
+                    let score = eval(order)?;
+                    if better(score, current) {
+                        (current, improved) = (score, true);
+                    } else {
+                        order[a..=b].reverse();
+                    }
                 }
-                order[a..=b].reverse();
-                let score = costs.score(order, closed)?;
-                if score < current - 1e-12 * current.abs() {
-                    current = score;
-                    improved = true;
-                    break 'reversals;
-                }
-                order[a..=b].reverse();
             }
-        }
-        // Or-opt: move order[a..a + len] elsewhere in the movable range, either way round.
-        'moves: for len in 1..=3 {
-            for a in lo..hi.saturating_sub(len - 1) {
-                let segment: Vec<usize> = order[a..a + len].to_vec();
-                let mut rest: Vec<usize> = order.clone();
-                rest.drain(a..a + len);
-                for at in lo..=hi - len {
-                    if at == a {
-                        continue;
-                    }
-                    let before = if at > 0 { Some(rest[at - 1]) } else { None };
-                    if before.is_some_and(|x| !is_near(x, segment[0]) && !is_near(x, segment[len - 1])) {
-                        continue;
-                    }
-                    for reversed in [false, true] {
-                        let mut candidate = rest.clone();
-                        if reversed {
-                            candidate.splice(at..at, segment.iter().rev().copied());
+            // Or-opt: move order[a..a + len] elsewhere in the movable range, either way round.
+            for len in 1..=3 {
+                for a in lo..hi.saturating_sub(len - 1) {
+                    for at in lo..=hi - len {
+                        if at == a {
+                            continue;
+                        }
+                        let before = if at > 0 {
+                            Some(if at < a { order[at - 1] } else { order[at + len - 1] })
                         } else {
-                            candidate.splice(at..at, segment.iter().copied());
+                            None
+                        };
+                        if before.is_some_and(|x| !is_near(x, order[a]) && !is_near(x, order[a + len - 1])) {
+                            continue;
                         }
-                        let score = costs.score(&candidate, closed)?;
-                        if score < current - 1e-12 * current.abs() {
-                            (current, *order) = (score, candidate);
-                            improved = true;
-                            break 'moves;
+                        for reversed in [false, true] {
+                            moved(order, a, len, at, reversed, &mut candidate);
+                            let score = eval(&candidate)?;
+                            if better(score, current) {
+                                order.copy_from_slice(&candidate);
+                                (current, improved) = (score, true);
+                                break;
+                            }
                         }
                     }
                 }
             }
+            if !improved {
+                break;
+            }
+            moved_any = true;
+        }
+        if !closed || !moved_any {
+            break;
         }
     }
-    Ok(current)
+    costs.score(order, closed)
 }
 
 /// Every order of the movable positions, scored, best first.
@@ -433,7 +535,8 @@ pub fn trip(
         (None, false) => options.headings,
     };
     let routes = if wind.is_some() { options.wind_routes } else { options.exact_routes };
-    let costs = Costs::new(targets, vehicle, headings.max(1), work);
+    let reversible = wind.is_none() && limits.climb.is_none_or(|c| c.symmetric());
+    let costs = Costs::new(targets, vehicle, headings.clamp(1, MAX_HEADINGS), reversible, work);
     let near = costs.nearest(options.neighbours.max(1));
     let identity: Vec<usize> = (0..n).collect();
     // The orders to route, with their scores, best first (the input order is routed as well).
@@ -447,8 +550,13 @@ pub fn trip(
             chosen.extend(scored.into_iter().take_while(|(s, _)| s.is_finite()).take(routes));
             return Ok(());
         }
-        let pairs: Vec<(usize, usize)> =
-            (0..n).flat_map(|i| near[i].iter().flat_map(move |&j| [(i, j), (j, i)])).collect();
+        // Every pair of a trip of up to `full_matrix_up_to` targets (the search reaches most of them
+        // anyway, and planned together they use every core); the near ones' of a larger one.
+        let pairs: Vec<(usize, usize)> = if n <= options.full_matrix_up_to {
+            (0..n * n).map(|k| (k / n, k % n)).collect()
+        } else {
+            (0..n).flat_map(|i| near[i].iter().flat_map(move |&j| [(i, j), (j, i)])).collect()
+        };
         costs.plan_pairs(&pairs)?;
         let mut best: Option<(f64, Vec<usize>)> = None;
         for start in [nearest_neighbour_order(&costs, &shape), identity.clone()] {
@@ -507,17 +615,26 @@ pub fn trip(
     if searched.is_err() {
         complete = false;
     }
-    // The routes, on the whole deadline: the input order's first, then the chosen ones best first,
-    // those of a small trip while their score is within the margin of the best route so far (a
-    // route is never longer than its order's score, and its refinement rarely gains more).
+    // The routes, on the whole deadline: the chosen orders best first, those of a small trip while
+    // their score is within the margin of the best route so far (a route is never longer than its
+    // order's score, and its refinement rarely gains more); then the input order, unless even its
+    // straight lines are longer than the best route (a leg is never shorter than its chord; in a
+    // wind, an air length `L` has `L >= |D| - |w| L / V`).
     chosen.retain(|(_, order)| *order != identity);
-    let orders = std::iter::once((f64::NEG_INFINITY, identity)).chain(chosen);
+    let shrink = wind.map_or(1.0, |w| w.airspeed() / (w.airspeed() + w.velocity().norm()));
+    let legs = if shape.roundtrip { n } else { n - 1 };
+    let straight: f64 =
+        (0..legs).map(|k| (targets[(k + 1) % n].position - targets[k].position).norm()).sum::<f64>() * shrink;
+    let orders = chosen.into_iter().map(|(score, order)| (score, order, false));
+    let orders = orders.chain(std::iter::once((f64::NEG_INFINITY, identity, true)));
     let mut best: Option<(Route, Mission, Vec<usize>)> = None;
     let mut no_path: Option<Vec<usize>> = None;
     let mut plans = costs.work.plans();
-    for (score, order) in orders {
-        if small && best.as_ref().is_some_and(|b| score > b.0.length * (1.0 + options.exact_margin)) {
-            break;
+    for (score, order, input) in orders {
+        let length = best.as_ref().map_or(f64::INFINITY, |b| b.0.length);
+        if (input && straight >= length) || (!input && small && score > length * (1.0 + options.exact_margin))
+        {
+            continue;
         }
         let Some(mission) = mission_of(targets, &order, vehicle, limits, wind, shape.roundtrip) else {
             continue;

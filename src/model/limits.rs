@@ -26,6 +26,12 @@ impl ClimbLimits {
     }
 
     /// Whether climb angles from `lowest` to `highest` stay within the limits (inclusive).
+    /// Whether the limits allow a path exactly when they allow it flown backwards (its climb
+    /// angles negated): a descent limit as steep as the climb limit.
+    pub fn symmetric(&self) -> bool {
+        self.min == -self.max
+    }
+
     pub fn allow(&self, lowest: f64, highest: f64) -> bool {
         lowest >= self.min && highest <= self.max
     }

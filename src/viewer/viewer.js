@@ -1,5 +1,7 @@
 // The csc3d path viewer: posts the editor's body to /v1/plan (or /v1/route when it has
-// `waypoints`) and draws the answer with three.js. Plain ES module, no build step: edit and reload.
+// `waypoints`, /v1/trip when it has `targets`) and draws the answer with three.js. In a wind each
+// path is drawn over the ground (solid) and through the air (faint), with an arrow for the wind.
+// Plain ES module, no build step: edit and reload.
 // The service's frame is kept as it is: x east, y north, z up, metres.
 import * as THREE from 'three';
 import { OrbitControls } from '/viewer/OrbitControls.js';
@@ -64,6 +66,28 @@ function turnPoints(turn, angle = turn.angle) {
 
 // The arc, straight, arc of a found candidate as one polyline (the straight joins the arcs).
 const pathPoints = (c) => [...turnPoints(c.initial_turn), ...turnPoints(c.final_turn)];
+
+// The same candidate over the ground in a wind `w` at airspeed `v`: each point of the air path
+// moved by w s / v, s the air distance flown to it (exact along the arcs, whose points are
+// spaced by angle, and along the straight).
+function groundPoints(c, w, v) {
+  const first = turnPoints(c.initial_turn);
+  const last = turnPoints(c.final_turn);
+  const { initial_turn: a, straight, final_turn: b } = c;
+  const along = [
+    ...first.map((_, i) => (a.length * i) / (first.length - 1)),
+    ...last.map((_, i) => a.length + straight.length + (b.length * i) / (last.length - 1)),
+  ];
+  return [...first, ...last].map((p, i) => p.clone().addScaledVector(w, along[i] / v));
+}
+
+// The request's wind as a vector, or null in still air (or without an airspeed to fly it at).
+function windOf(body) {
+  const w = body.wind;
+  const v = body.vehicle && body.vehicle.airspeed;
+  if (!Array.isArray(w) || w.length !== 3 || !(v > 0) || w.every((x) => x === 0)) return null;
+  return { w: vec(w), v };
+}
 
 // A polyline as a three.js curve parametrised by arc length, so that a tube follows it exactly.
 class Polyline extends THREE.Curve {
@@ -188,22 +212,27 @@ function legendEntry(attribute, key, colour, text, reason, object) {
 }
 
 const metres = (m) => `${m.toFixed(2)} m`;
+// Length, and the duration when the airspeed is known.
+const lengthAndTime = (c) => (c.duration === undefined ? metres(c.length) : `${metres(c.length)}, ${c.duration.toFixed(2)} s`);
 
 // ---- drawing an answer -----------------------------------------------------------------------
 
 // The paths of a plan (every found candidate) or a route (every leg), with what the legend shows.
 function plannedPaths(body, answer) {
-  if (body.waypoints) {
+  const points = body.waypoints || body.targets;
+  if (points) {
     const legs = answer.legs.map((leg, i) => ({
       attribute: 'data-leg', key: String(i), colour: LEG_COLOURS[i % LEG_COLOURS.length],
-      text: `Leg ${leg.from} → ${leg.to} (${leg.optimal}): ${metres(leg.length)}`, candidate: leg.candidate, emphasised: true,
+      text: `Leg ${leg.from} → ${leg.to} (${leg.optimal}): ${lengthAndTime(leg.candidate)}`, candidate: leg.candidate, emphasised: true,
     }));
-    const poses = body.waypoints.map((w, i) => ({ position: w.position, direction: answer.directions[i], text: `${i}` }));
-    return { paths: legs, poses, summary: `Route: ${metres(answer.length)} over ${answer.legs.length} legs.` };
+    const poses = points.map((w, i) => ({ position: w.position, direction: answer.directions[i], text: `${i}` }));
+    const time = answer.duration === undefined ? '' : `, ${answer.duration.toFixed(2)} s`;
+    const what = body.targets ? `Trip in order ${answer.order.join(' → ')}` : 'Route';
+    return { paths: legs, poses, summary: `${what}: ${metres(answer.length)}${time} over ${answer.legs.length} legs.` };
   }
   const paths = answer.candidates.map((c) => ({
     attribute: 'data-candidate', key: c.id, colour: CANDIDATE_COLOURS[c.id],
-    text: c.found ? `${c.id} (${c.initial_arc}, ${c.final_arc}): ${metres(c.length)}` : `${c.id}: no solution`,
+    text: c.found ? `${c.id} (${c.initial_arc}, ${c.final_arc}): ${lengthAndTime(c)}` : `${c.id}: no solution`,
     reason: c.found ? (c.id === answer.optimal ? 'optimal' : '') : c.reason,
     candidate: c.found ? c : null, emphasised: c.id === answer.optimal,
   }));
@@ -217,8 +246,11 @@ function plannedPaths(body, answer) {
 
 function draw(body, answer) {
   const { paths, poses, summary } = plannedPaths(body, answer);
+  const wind = windOf(body);
+  // In a wind the solid tube is the ground track, and the air path is drawn faint beside it.
+  const track = (c) => (wind ? groundPoints(c, wind.w, wind.v) : pathPoints(c));
   const box = new THREE.Box3();
-  for (const p of paths) if (p.candidate) pathPoints(p.candidate).forEach((q) => box.expandByPoint(q));
+  for (const p of paths) if (p.candidate) [...pathPoints(p.candidate), ...track(p.candidate)].forEach((q) => box.expandByPoint(q));
   poses.forEach((p) => box.expandByPoint(vec(p.position)));
   const size = box.getSize(new THREE.Vector3()).length() || 1;
 
@@ -230,8 +262,13 @@ function draw(body, answer) {
     let object = null;
     if (p.candidate) {
       object = new THREE.Group();
-      object.add(tube(pathPoints(p.candidate), p.colour, (p.emphasised ? 0.0045 : 0.0022) * size));
-      object.add(circle(p.candidate.initial_turn, p.colour), circle(p.candidate.final_turn, p.colour));
+      object.add(tube(track(p.candidate), p.colour, (p.emphasised ? 0.0045 : 0.0022) * size));
+      if (wind) {
+        const air = new THREE.BufferGeometry().setFromPoints(pathPoints(p.candidate));
+        object.add(new THREE.Line(air, new THREE.LineBasicMaterial({ color: p.colour, transparent: true, opacity: 0.35 })));
+      } else {
+        object.add(circle(p.candidate.initial_turn, p.colour), circle(p.candidate.final_turn, p.colour));
+      }
       group.add(object);
     }
     const li = legendEntry(p.attribute, p.key, p.colour, p.text, p.reason, object);
@@ -239,7 +276,12 @@ function draw(body, answer) {
     legend.append(li);
   }
   for (const p of poses) group.add(arrow(p.position, p.direction, size, '#1d2430', p.text));
-  $('summary').textContent = summary;
+  if (wind) {
+    const corner = new THREE.Vector3(box.min.x, box.max.y, box.max.z);
+    const speed = wind.w.length();
+    group.add(arrow([corner.x, corner.y, corner.z], [wind.w.x, wind.w.y, wind.w.z], size, '#0b7285', `wind ${speed.toFixed(1)} m/s`));
+  }
+  $('summary').textContent = wind ? `${summary} Solid: over the ground; faint: through the air.` : summary;
 
   if (drawing) scene.remove(drawing);
   drawing = group;
@@ -290,7 +332,7 @@ async function plan() {
     showError('The request is not valid JSON', e.message);
     return;
   }
-  const url = body && body.waypoints ? '/v1/route' : '/v1/plan';
+  const url = body && body.targets ? '/v1/trip' : body && body.waypoints ? '/v1/route' : '/v1/plan';
   $('plan').disabled = true;
   document.body.dataset.state = 'busy';
   try {

@@ -13,8 +13,11 @@ use serde_json::{Value, json};
 use crate::common::{Rng, send, v3};
 
 async fn post(path: &str, body: &Value) -> crate::common::Reply {
-    send(csc3d::api::app(&AppConfig::default()), "POST", path, Some("application/json"), body.to_string())
-        .await
+    // Wind trips plan thousands of wind plans: more time than the default 10 s at the tests'
+    // optimisation level, with the other tests running beside them. A trip the deadline cuts
+    // short is the best found by then (`complete: false`), and the checks below are of whole ones.
+    let config = AppConfig { request_timeout: std::time::Duration::from_secs(600), ..AppConfig::default() };
+    send(csc3d::api::app(&config), "POST", path, Some("application/json"), body.to_string()).await
 }
 
 /// `n` targets: a random walk 4.5 to 10 r_v a step (so the input order is always flyable),
@@ -116,6 +119,7 @@ fn check_shape(
     if !roundtrip && end == "last" {
         assert_eq!(order[n - 1], n - 1, "{what}: ends at the last target");
     }
+    assert_eq!(trip["complete"], true, "{what}: the search ran to its end");
     let legs = trip["legs"].as_array().unwrap();
     assert_eq!(legs.len(), if roundtrip { n } else { n - 1 }, "{what}: legs");
     for (k, leg) in legs.iter().enumerate() {
@@ -238,11 +242,19 @@ async fn a_wind_trip_is_never_slower_than_the_route_in_its_own_order_through_the
         let calm_order =
             check_shape(&what, &post("/v1/trip", &calm).await.json(), &targets, roundtrip, start, end);
         if let Some(l) = route_length(&targets, &calm_order, vehicle, Some(wind), roundtrip) {
-            assert!(length <= l, "{what}: {length} m of air, the still-air order flies {l} m");
+            assert!(
+                length <= l,
+                "{what}: {length} m of air in order {order:?} (complete: {}), the still-air order {calm_order:?} flies {l} m",
+                trip["complete"]
+            );
         }
         let input: Vec<usize> = (0..n).collect();
         if let Some(l) = route_length(&targets, &input, vehicle, Some(wind), roundtrip) {
-            assert!(length <= l, "{what}: {length} m of air, the request's order flies {l} m");
+            assert!(
+                length <= l,
+                "{what}: {length} m of air in order {order:?} (complete: {}), the request's order flies {l} m",
+                trip["complete"]
+            );
         }
     }
 }
