@@ -15,7 +15,9 @@
 //!    every order is scored. Beyond, local search from the input order and from a nearest-
 //!    neighbour order: segment moves of 1 to 3 targets (Or-opt, either way round) and segment
 //!    reversals (2-opt), each scored by the full programme, so order and headings move together;
-//!    moves are tried next to each target's nearest neighbours. Then perturbations (a double
+//!    moves are tried next to each target's nearest neighbours (beyond
+//!    [`TripOptions::full_matrix_up_to`] targets, only along the pairs planned ahead: the near
+//!    neighbours' and the start orders'). Then perturbations (a double
 //!    bridge of the best order, improved again), a fixed number, with a fixed seed.
 //! 3. **Routes.** The input order and the best orders get the full route search, and the
 //!    shortest route is the trip: so a trip is never longer than the route through its targets in
@@ -29,6 +31,7 @@
 //! order found so far and routes it in the rest; [`Trip::complete`] says whether it ran to its end.
 
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::{Unit, Vector3};
@@ -149,6 +152,9 @@ struct Costs<'a> {
     reversible: bool,
     /// The number of level headings (opposite headings are half of it apart when it is even).
     level: usize,
+    /// Whether pairs not planned yet count as no path (the local search of a large trip, which
+    /// moves only along its candidate pairs) instead of being planned when first needed.
+    planned_only: AtomicBool,
     work: Work<'a>,
 }
 
@@ -181,7 +187,17 @@ impl<'a> Costs<'a> {
         let level = level.len();
         let reversible = reversible && level.is_multiple_of(2);
         let pairs = (0..n * n).map(|_| OnceLock::new()).collect();
-        Self { targets, vehicle, headings, pairs, valid, reversible, level, work }
+        Self {
+            targets,
+            vehicle,
+            headings,
+            pairs,
+            valid,
+            reversible,
+            level,
+            planned_only: AtomicBool::new(false),
+            work,
+        }
     }
 
     fn n(&self) -> usize {
@@ -197,6 +213,9 @@ impl<'a> Costs<'a> {
         }
         if let Some(costs) = self.pairs[k].get() {
             return Ok(Some(costs));
+        }
+        if self.planned_only.load(Ordering::Relaxed) {
+            return Ok(None);
         }
         if self.mirrored(i, j) {
             let h = self.level;
@@ -557,9 +576,22 @@ pub fn trip(
         } else {
             (0..n).flat_map(|i| near[i].iter().flat_map(move |&j| [(i, j), (j, i)])).collect()
         };
+        let starts = [nearest_neighbour_order(&costs, &shape), identity.clone()];
+        let mut pairs = pairs;
+        // The start orders' own pairs too, so that both have a score to improve on.
+        for order in &starts {
+            let legs = if shape.roundtrip { n } else { n - 1 };
+            pairs.extend(
+                (0..legs).flat_map(|k| [(order[k], order[(k + 1) % n]), (order[(k + 1) % n], order[k])]),
+            );
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
         costs.plan_pairs(&pairs)?;
+        // Beyond the full matrix, moves go only along the planned pairs.
+        costs.planned_only.store(n > options.full_matrix_up_to, Ordering::Relaxed);
         let mut best: Option<(f64, Vec<usize>)> = None;
-        for start in [nearest_neighbour_order(&costs, &shape), identity.clone()] {
+        for start in starts {
             let mut order = start;
             let score = improve(&costs, &mut order, &shape, &near, &search_deadline);
             let score = match score {

@@ -168,6 +168,24 @@ async fn a_trip_is_never_longer_than_the_route_in_the_requests_order_with_the_sa
         compared += 1;
         shorter += usize::from(length < baseline * (1.0 - 1e-6));
     }
+    // Two large trips, whose search moves only along the pairs it planned ahead.
+    for (k, roundtrip) in [true, false].into_iter().enumerate() {
+        let vehicle = rng.vehicle();
+        let targets = targets(&mut rng, &vehicle, 40, |_| false);
+        let body = json!({"targets": targets_json(&targets), "vehicle": vehicle_json(&vehicle), "roundtrip": roundtrip});
+        let reply = post("/v1/trip", &body).await;
+        assert_eq!(reply.status, 200, "large trip {k}: {}", reply.text);
+        let what = format!("large trip {k} (n 40, roundtrip {roundtrip})");
+        check_shape(&what, &reply.json(), &targets, roundtrip, "first", "any");
+        let input_order: Vec<usize> = (0..40).collect();
+        if let Some(baseline) = route_length(&targets, &input_order, vehicle, None, roundtrip) {
+            let length = reply.json()["length"].as_f64().unwrap();
+            assert!(
+                length < baseline,
+                "{what}: {length} m, not shorter than the request's order at {baseline} m"
+            );
+        }
+    }
     eprintln!("trips shorter than the request's order: {shorter} of {compared}");
     assert!(compared >= 80, "only {compared} of 100 requests' orders could be flown");
     assert!(shorter >= compared / 2, "the search should improve on most random orders, did on {shorter}");
