@@ -412,7 +412,11 @@ fn improve(
         let start = if closed { Some(costs.best_start(order)?) } else { None };
         let eval = |o: &[usize]| costs.chain(o, closed, start);
         let mut current = eval(order)?;
-        let better = |score: f64, current: f64| score < current - 1e-12 * current.abs();
+        // Lower by more than rounding; any finite score is better than none (an order with a pair
+        // that may not be consecutive).
+        let better = |score: f64, current: f64| {
+            if current.is_finite() { score < current - 1e-12 * current.abs() } else { score.is_finite() }
+        };
         let mut moved_any = false;
         loop {
             deadline.check()?;

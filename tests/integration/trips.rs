@@ -314,6 +314,53 @@ async fn targets_no_order_can_join_are_named() {
 }
 
 #[tokio::test]
+async fn a_large_trip_whose_request_order_and_nearest_neighbours_are_unflyable_is_found() {
+    // Twenty targets at 0.1 per r_v^2 (r_v = 114.6 m): several pairs are within 4 r_v, the
+    // request's order flies some of them consecutively, and so does the nearest-neighbour order by
+    // its end. The search starts from orders with no score and must find one that has.
+    let vehicle = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+    let positions = [
+        [4376.1, 4067.7, 91.6],
+        [2757.4, 3323.7, 52.5],
+        [2424.4, 5056.7, 44.0],
+        [2347.0, 2840.9, 323.4],
+        [2781.5, 3774.1, 137.8],
+        [2244.9, 5084.3, 104.6],
+        [4576.5, 2740.4, 334.2],
+        [3444.8, 1535.7, 262.1],
+        [3980.3, 856.8, 4.8],
+        [591.6, 2914.8, 34.1],
+        [3476.3, 3473.2, 342.5],
+        [2037.9, 3362.7, 18.0],
+        [1576.7, 4120.8, 128.9],
+        [4906.3, 2324.7, 163.6],
+        [3220.1, 4956.5, 152.0],
+        [158.3, 4604.4, 20.0],
+        [2584.7, 997.6, 100.4],
+        [2620.7, 1841.1, 194.7],
+        [2768.2, 2695.1, 166.0],
+        [4688.7, 4098.3, 326.4],
+    ];
+    let targets: Vec<Waypoint> =
+        positions.iter().map(|p| Waypoint { position: Vector3::from(*p), direction: None }).collect();
+    let close = |a: usize, b: usize| {
+        (targets[a].position - targets[b].position).norm() <= 4.0 * vehicle.vertical_radius()
+    };
+    assert!(close(0, 19) && close(2, 5), "the case keeps its close pairs");
+    for roundtrip in [true, false] {
+        let body = json!({"targets": targets_json(&targets), "vehicle": vehicle_json(&vehicle), "roundtrip": roundtrip});
+        let reply = post("/v1/trip", &body).await;
+        assert_eq!(reply.status, 200, "roundtrip {roundtrip}: {}", reply.text);
+        let what = format!("close pairs, roundtrip {roundtrip}");
+        let order = check_shape(&what, &reply.json(), &targets, roundtrip, "first", "any");
+        for k in 0..if roundtrip { 20 } else { 19 } {
+            let (a, b) = (order[k], order[(k + 1) % 20]);
+            assert!(!close(a, b), "{what}: {a} and {b}, within 4 r_v, are flown consecutively in {order:?}");
+        }
+    }
+}
+
+#[tokio::test]
 async fn bad_trip_requests_are_422s_with_pointers() {
     let vehicle = json!({"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81});
     let far = |k: usize| json!({"position": [k as f64 * 500.0, 0.0, 0.0]});

@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""The trips' quality against LKH-3 on the 16-heading generalized TSP.
+
+For each instance (targets uniform in a square of side r_v sqrt(n) / d, heights over 3 r_v, every
+direction free), the reference is built the way the Dubins TSP literature builds it: every target
+gets 16 level headings, `/v1/table` gives the optimal length between every pair of (target,
+heading) poses, the Noon-Bean transform turns the generalized TSP into an asymmetric TSP, and LKH-3
+(the `elkai` package; its licence is for non-commercial use, so it stays out of the product)
+solves it. LKH's order and headings are then re-scored with `/v1/route` (the headings given), and
+compared with `/v1/trip` on the same targets. Closed instances are roundtrips; open ones start at
+target 0 and end anywhere.
+
+    python3 -m pip install elkai
+    python3 scripts/trip_quality.py target/release/csc3d [--sizes 20 50] [--seeds 10]
+
+Starts its own server (with the table cap raised), prints one line per instance and a table of
+mean and worst ratios (trip length / LKH's re-scored length) per size and kind.
+"""
+
+import argparse
+import json
+import math
+import random
+import socket
+import statistics
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+import elkai
+
+VEHICLE = {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
+R_V = 15.0**2 / (9.81 * (1.2002 - 1.0))
+HEADINGS = 16
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def post(base, path, body):
+    request = urllib.request.Request(base + path, json.dumps(body).encode(), {"content-type": "application/json"})
+    with urllib.request.urlopen(request, timeout=900) as response:
+        return json.loads(response.read())
+
+
+def instance(n, density, seed):
+    rng = random.Random(f"{n} {density} {seed}")
+    side = R_V * math.sqrt(n) / density
+    return [[rng.uniform(0, side), rng.uniform(0, side), rng.uniform(0, 3 * R_V)] for _ in range(n)]
+
+
+def heading(k):
+    a = 2 * math.pi * k / HEADINGS
+    return [math.cos(a), math.sin(a), 0.0]
+
+
+def lkh_reference(base, targets, closed):
+    """LKH's order and headings on the 16-heading GTSP, re-scored with /v1/route; its length."""
+    n = len(targets)
+    poses = [{"position": p, "direction": heading(k)} for p in targets for k in range(HEADINGS)]
+    lengths = post(base, "/v1/table", {"poses": poses, "vehicle": VEHICLE})["lengths"]
+    finite = [x for row in lengths for x in row if x is not None]
+    # Decimetres: LKH multiplies costs by its precision (100) in 32-bit integers, so the largest
+    # arc must stay below about 2e7. The route re-scores the answer exactly.
+    big = int(sum(sorted(finite)[-n:]) * 10) + 1
+    # Noon-Bean: inside a cluster a zero-cost cycle; leaving cluster i from node k costs the edge
+    # from node k + 1 (the node the tour entered by) plus a constant that makes every tour visit a
+    # cluster in one go.
+    m = n * HEADINGS
+    penalty = big
+    cost = [[4 * big] * m for _ in range(m)]
+    for i in range(n):
+        for k in range(HEADINGS):
+            a = i * HEADINGS + k
+            cost[a][i * HEADINGS + (k + 1) % HEADINGS] = 0
+            entry = i * HEADINGS + (k + 1) % HEADINGS
+            for j in range(n):
+                if j == i:
+                    continue
+                for h in range(HEADINGS):
+                    b = j * HEADINGS + h
+                    if not closed and j == 0:
+                        value = 0  # an open trip's return to target 0 is free
+                    else:
+                        cell = lengths[entry][b]
+                        value = 2 * big if cell is None else int(round(cell * 10))
+                    cost[a][b] = value + penalty
+    tour = elkai.DistanceMatrix(cost).solve_tsp(runs=1)[:-1]
+    # Each cluster's chosen heading is the node the tour enters it by.
+    entries = []
+    for step, node in enumerate(tour):
+        previous = tour[step - 1]
+        if previous // HEADINGS != node // HEADINGS:
+            entries.append(node)
+    start = next(k for k, e in enumerate(entries) if e // HEADINGS == 0)
+    entries = entries[start:] + entries[:start]
+    waypoints = [{"position": targets[e // HEADINGS], "direction": heading(e % HEADINGS)} for e in entries]
+    if closed:
+        waypoints.append(waypoints[0])
+    route = post(base, "/v1/route", {"waypoints": waypoints, "vehicle": VEHICLE})
+    return route["length"]
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("binary")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[20, 50])
+    parser.add_argument("--densities", type=float, nargs="+", default=[0.05, 0.1, 0.2])
+    parser.add_argument("--seeds", type=int, default=10)
+    args = parser.parse_args()
+    port = free_port()
+    server = subprocess.Popen(
+        [args.binary, "--port", str(port), "--max-table-cells", "1000000", "--request-timeout", "900",
+         "--max-waypoints", "1000", "--body-limit", "100000000"],
+        stderr=subprocess.DEVNULL,
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(100):
+            try:
+                urllib.request.urlopen(base + "/healthz", timeout=1)
+                break
+            except OSError:
+                time.sleep(0.1)
+        ratios = {}
+        failures = []
+        for n in args.sizes:
+            for closed in (True, False):
+                for density in args.densities:
+                    for seed in range(args.seeds):
+                        targets = instance(n, density, seed)
+                        body = {"targets": [{"position": p} for p in targets], "vehicle": VEHICLE, "roundtrip": closed}
+                        started = time.perf_counter()
+                        kind = "closed" if closed else "open"
+                        try:
+                            trip = post(base, "/v1/trip", body)
+                        except urllib.error.HTTPError as e:
+                            failures.append(f"n {n} {kind} d {density} seed {seed}: {e.code} {e.read().decode()[:300]}")
+                            print(failures[-1], flush=True)
+                            continue
+                        seconds = time.perf_counter() - started
+                        reference = lkh_reference(base, targets, closed)
+                        ratio = trip["length"] / reference
+                        ratios.setdefault((n, closed), []).append(ratio)
+                        print(f"n {n} {kind} d {density} seed {seed}: trip {trip['length']:.1f} m in {seconds:.2f} s, "
+                              f"LKH {reference:.1f} m, ratio {ratio:.4f}", flush=True)
+        print("\n| n | kind | instances | mean ratio | worst ratio |\n|---|---|---|---|---|")
+        for (n, closed), values in sorted(ratios.items()):
+            kind = "closed" if closed else "open"
+            print(f"| {n} | {kind} | {len(values)} | {statistics.mean(values):.4f} | {max(values):.4f} |")
+        print(f"\n{len(failures)} trips failed")
+        if failures:
+            raise SystemExit(1)
+    finally:
+        server.terminate()
+        server.wait()
+
+
+if __name__ == "__main__":
+    main()
