@@ -1,14 +1,14 @@
-//! The request path without the socket: bytes -> JSON -> validated input -> plan, route or table
+//! The request path without the socket: bytes -> JSON -> validated input -> plan, route, table or trip
 //! -> response body in every format. Asserts no panic, and that each answer is either a body
 //! whose paths hold together (ends at the requested positions, pieces joined, no shorter than the
 //! straight line) or a problem with a client-error or timeout status.
 #![no_main]
 
-use csc3d::api::dto::{PlanRequest, RouteRequest, TableRequest};
+use csc3d::api::dto::{PlanRequest, RouteRequest, TableRequest, TripRequest};
 use csc3d::api::error::ApiError;
 use csc3d::api::extract::parse;
 use csc3d::api::metrics::Metrics;
-use csc3d::api::{Limits, plan_body, route_body, table_body, validate};
+use csc3d::api::{Limits, plan_body, route_body, table_body, trip_body, validate};
 use csc3d::deadline::Deadline;
 use csc3d::export::Format;
 use libfuzzer_sys::fuzz_target;
@@ -19,15 +19,20 @@ const FORMATS: [Format; 6] =
     [Format::Json, Format::GeoJson, Format::Kml, Format::Qgc, Format::Wpl, Format::Csv];
 
 /// Small enough that one input runs in milliseconds, large enough to reach every limit's check.
-const LIMITS: Limits =
-    Limits { max_samples: 2_000, max_waypoints: 6, max_table_cells: 36, max_mission_items: 50 };
+const LIMITS: Limits = Limits {
+    max_samples: 2_000,
+    max_waypoints: 6,
+    max_trip_targets: 6,
+    max_table_cells: 36,
+    max_mission_items: 50,
+};
 
 fuzz_target!(|data: &[u8]| {
     let Some((&selector, body)) = data.split_first() else { return };
     let format = FORMATS[usize::from(selector) % FORMATS.len()];
     let deadline = Deadline::after(Duration::from_secs(2));
     let metrics = Metrics::new(None);
-    let result = match (selector / 6) % 3 {
+    let result = match (selector / 6) % 4 {
         0 => parse::<PlanRequest>(body).and_then(|req| {
             let given = req.clone();
             plan_body(&LIMITS, format, req, &deadline, &metrics)
@@ -37,9 +42,13 @@ fuzz_target!(|data: &[u8]| {
             let input = validate::route_input(req, LIMITS.max_waypoints)?;
             route_body(&LIMITS, format, &input, &deadline, &metrics)
         }),
-        _ => parse::<TableRequest>(body).and_then(|req| {
+        2 => parse::<TableRequest>(body).and_then(|req| {
             let input = validate::table_input(req, LIMITS.max_table_cells)?;
             table_body(&input, &deadline, &metrics)
+        }),
+        _ => parse::<TripRequest>(body).and_then(|req| {
+            let input = validate::trip_input(req, LIMITS.max_trip_targets)?;
+            trip_body(&LIMITS, format, &input, &deadline, &metrics)
         }),
     };
     match result {

@@ -1,0 +1,207 @@
+//! A trip's search state: each target's headings, and the cost matrices between the headings of
+//! pairs of targets, planned when first needed (or ahead, in parallel) and kept; and the dynamic
+//! programme that scores an order over them.
+
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::{Unit, Vector3};
+use rayon::prelude::*;
+
+use super::super::route::direction;
+use super::super::{Waypoint, Work, any_direction};
+use crate::deadline::Stopped;
+use crate::model::{Problem, Vehicle};
+
+/// Most headings a target may have in the order search (the programme's vectors live on the
+/// stack).
+pub(super) const MAX_HEADINGS: usize = 32;
+
+/// A trip's search state: the targets, their headings, and the pair costs planned so far.
+pub(super) struct Costs<'a> {
+    pub(super) targets: &'a [Waypoint],
+    pub(super) vehicle: Vehicle,
+    pub(super) headings: Vec<Vec<Unit<Vector3<f64>>>>,
+    /// `pairs[i * n + j]`: the lengths between the headings of `i` and `j`, row-major in `i`'s.
+    pub(super) pairs: Vec<OnceLock<Vec<f64>>>,
+    /// Whether `i` and `j` may be consecutive (farther apart than `4 r_v`, within range).
+    pub(super) valid: Vec<bool>,
+    /// Whether a path flown backwards is as good as forwards (still air, climb limits symmetric):
+    /// then the cost from heading `a` of `i` to heading `b` of `j` is the cost from the opposite
+    /// of `b` at `j` to the opposite of `a` at `i`, and free pairs are planned one way only.
+    pub(super) reversible: bool,
+    /// The number of level headings (opposite headings are half of it apart when it is even).
+    pub(super) level: usize,
+    /// Whether pairs not planned yet count as no path (the local search of a large trip, which
+    /// moves only along its candidate pairs) instead of being planned when first needed.
+    pub(super) planned_only: AtomicBool,
+    pub(super) work: Work<'a>,
+}
+
+impl<'a> Costs<'a> {
+    pub(super) fn new(
+        targets: &'a [Waypoint],
+        vehicle: Vehicle,
+        headings: usize,
+        reversible: bool,
+        work: Work<'a>,
+    ) -> Self {
+        let n = targets.len();
+        let level: Vec<_> = (0..headings)
+            .map(|k| direction(std::f64::consts::TAU * k as f64 / headings as f64, 0.0))
+            .collect();
+        let headings: Vec<Vec<_>> =
+            targets.iter().map(|t| t.direction.map_or_else(|| level.clone(), |d| vec![d])).collect();
+        let valid = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k / n, k % n);
+                i != j
+                    && Problem::new(
+                        any_direction(targets[i].position),
+                        any_direction(targets[j].position),
+                        vehicle,
+                    )
+                    .is_ok()
+            })
+            .collect();
+        let level = level.len();
+        let reversible = reversible && level.is_multiple_of(2);
+        let pairs = (0..n * n).map(|_| OnceLock::new()).collect();
+        Self {
+            targets,
+            vehicle,
+            headings,
+            pairs,
+            valid,
+            reversible,
+            level,
+            planned_only: AtomicBool::new(false),
+            work,
+        }
+    }
+
+    pub(super) fn n(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// The cost matrix from `i` to `j` (planned now if it was not yet); `None` for a pair that may
+    /// not be consecutive.
+    pub(super) fn pair(&self, i: usize, j: usize) -> Result<Option<&[f64]>, Stopped> {
+        let k = i * self.n() + j;
+        if !self.valid[k] {
+            return Ok(None);
+        }
+        if let Some(costs) = self.pairs[k].get() {
+            return Ok(Some(costs));
+        }
+        if self.planned_only.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        if self.mirrored(i, j) {
+            let h = self.level;
+            let back = self.pair(j, i)?.expect("validity is symmetric");
+            let opposite = |a: usize| (a + h / 2) % h;
+            let costs = (0..h * h).map(|k| back[opposite(k % h) * h + opposite(k / h)]).collect();
+            return Ok(Some(self.pairs[k].get_or_init(|| costs)));
+        }
+        let (from, to) = (&self.headings[i], &self.headings[j]);
+        let mut costs = Vec::with_capacity(from.len() * to.len());
+        for a in from {
+            for b in to {
+                let pose =
+                    |t: usize, d| crate::model::Pose { position: self.targets[t].position, direction: d };
+                let problem = Problem::new(pose(i, *a), pose(j, *b), self.vehicle).expect("a valid pair");
+                costs.push(self.work.optimal_length(&problem)?.unwrap_or(f64::INFINITY));
+            }
+        }
+        Ok(Some(self.pairs[k].get_or_init(|| costs)))
+    }
+
+    /// Whether the costs from `i` to `j` are those from `j` to `i` reversed: both targets free in
+    /// a reversible trip, and `i` the later one.
+    pub(super) fn mirrored(&self, i: usize, j: usize) -> bool {
+        let free = |t: usize| self.targets[t].direction.is_none();
+        self.reversible && i > j && free(i) && free(j)
+    }
+
+    /// Plans the pairs `(i, j)` in parallel ahead of the search (the mirrored ones after, from
+    /// their reverses).
+    pub(super) fn plan_pairs(&self, pairs: &[(usize, usize)]) -> Result<(), Stopped> {
+        let (mirrored, planned): (Vec<_>, Vec<_>) = pairs.iter().partition(|&&(i, j)| self.mirrored(i, j));
+        planned.par_iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))?;
+        mirrored.iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))
+    }
+
+    /// The score of visiting `order`: the least total cost over the targets' headings, by dynamic
+    /// programming (infinite when a consecutive pair may not be consecutive or has no path). A
+    /// `closed` order returns to its first target with the same heading: one programme per
+    /// heading of that target.
+    pub(super) fn score(&self, order: &[usize], closed: bool) -> Result<f64, Stopped> {
+        if !closed {
+            return self.chain(order, false, None);
+        }
+        let mut best = f64::INFINITY;
+        for start in 0..self.headings[order[0]].len() {
+            best = best.min(self.chain(order, true, Some(start))?);
+        }
+        Ok(best)
+    }
+
+    /// The heading of a closed order's first target in its best programme.
+    pub(super) fn best_start(&self, order: &[usize]) -> Result<usize, Stopped> {
+        let mut best = (f64::INFINITY, 0);
+        for start in 0..self.headings[order[0]].len() {
+            let score = self.chain(order, true, Some(start))?;
+            if score < best.0 {
+                best = (score, start);
+            }
+        }
+        Ok(best.1)
+    }
+
+    /// One dynamic programme over `order`'s headings: from heading `start` of its first target
+    /// (every heading when `None`), and for a `closed` order back to that same heading.
+    pub(super) fn chain(&self, order: &[usize], closed: bool, start: Option<usize>) -> Result<f64, Stopped> {
+        let mut best = [f64::INFINITY; MAX_HEADINGS];
+        let mut width = self.headings[order[0]].len();
+        match start {
+            Some(h) => best[h] = 0.0,
+            None => best[..width].fill(0.0),
+        }
+        let legs = order.len() - usize::from(!closed);
+        for k in 0..legs {
+            let (i, j) = (order[k], order[(k + 1) % order.len()]);
+            let Some(costs) = self.pair(i, j)? else { return Ok(f64::INFINITY) };
+            let next_width = self.headings[j].len();
+            let mut next = [f64::INFINITY; MAX_HEADINGS];
+            for (a, &so_far) in best[..width].iter().enumerate() {
+                if !so_far.is_finite() {
+                    continue;
+                }
+                let row = &costs[a * next_width..(a + 1) * next_width];
+                for (slot, cost) in next[..next_width].iter_mut().zip(row) {
+                    *slot = slot.min(so_far + cost);
+                }
+            }
+            (best, width) = (next, next_width);
+        }
+        Ok(match (closed, start) {
+            (true, Some(h)) => best[h],
+            _ => best[..width].iter().copied().fold(f64::INFINITY, f64::min),
+        })
+    }
+
+    /// Each target's nearest other targets that may follow it, by distance.
+    pub(super) fn nearest(&self, count: usize) -> Vec<Vec<usize>> {
+        let n = self.n();
+        (0..n)
+            .map(|i| {
+                let mut others: Vec<usize> = (0..n).filter(|&j| self.valid[i * n + j]).collect();
+                let distance = |j: usize| (self.targets[j].position - self.targets[i].position).norm();
+                others.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+                others.truncate(count);
+                others
+            })
+            .collect()
+    }
+}
