@@ -137,18 +137,17 @@ impl<'a> Costs<'a> {
     /// `closed` order returns to its first target with the same heading: one programme per
     /// heading of that target.
     pub(super) fn score(&self, order: &[usize], closed: bool) -> Result<f64, Stopped> {
-        if !closed {
-            return self.chain(order, false, None);
-        }
-        let mut best = f64::INFINITY;
-        for start in 0..self.headings[order[0]].len() {
-            best = best.min(self.chain(order, true, Some(start))?);
-        }
-        Ok(best)
+        if closed { self.best_closed(order).map(|(score, _)| score) } else { self.chain(order, false, None) }
     }
 
     /// The heading of a closed order's first target in its best programme.
     pub(super) fn best_start(&self, order: &[usize]) -> Result<usize, Stopped> {
+        self.best_closed(order).map(|(_, start)| start)
+    }
+
+    /// A closed order's best programme over the headings of its first target: its score, and the
+    /// first heading that gives it.
+    fn best_closed(&self, order: &[usize]) -> Result<(f64, usize), Stopped> {
         let mut best = (f64::INFINITY, 0);
         for start in 0..self.headings[order[0]].len() {
             let score = self.chain(order, true, Some(start))?;
@@ -156,7 +155,7 @@ impl<'a> Costs<'a> {
                 best = (score, start);
             }
         }
-        Ok(best.1)
+        Ok(best)
     }
 
     /// One dynamic programme over `order`'s headings: from heading `start` of its first target
