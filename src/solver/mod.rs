@@ -50,6 +50,7 @@
 //!   [`Candidate::NotFound`] with a reason, never as a guess.
 
 mod closure;
+pub mod continuation;
 mod geometry;
 mod seed;
 mod trig;

@@ -14,37 +14,65 @@
 //!    `T < |Xf - X0| / (V + |w|)`; each arc turns at most once around a circle of radius at most
 //!    `r_v` and the straight is at most `|D| + 4 r_v`, so `L(T) <= |Xf - X0 - w T| + (4 pi + 4) r_v`
 //!    and `F < 0` beyond `(|Xf - X0| + (4 pi + 4) r_v) / (V - |w|)`, wherever the type exists;
-//! 2. a scan of [`SCAN_STEPS`] + 1 equally spaced `T` over the bracket, one still-air plan each
-//!    (all four types at once), skipping `T` whose virtual goal is within `4 r_v` of the start,
-//!    and stopping once every type has its first zero;
+//! 2. a scan of [`SCAN_STEPS`] + 1 equally spaced `T` over the bracket, going up in `T` for all
+//!    four types at once and stopping once every type has its first zero. It starts at the last
+//!    step below `t_min`, where the straight line to the virtual goal takes `T` itself at `V`
+//!    (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of the start are skipped.
+//!    Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which keeps all the roots it
+//!    finds; at the `T` between, those roots are carried by continuation ([`Carried`]: one
+//!    Newton polish each, no seeding), and each type's `F` is that of its shortest carried root.
+//!    A `T` where a type still searched loses its carried root is planned in full;
 //! 3. for each type, the first pair of consecutive scanned `T` where the type exists at both and
 //!    `F` falls from positive to zero or below is refined by the Illinois method (regula falsi
-//!    that halves a stale end's value) until the bracket is below `1e-13 T`;
-//!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears, or
-//!    the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
-//!    edge is bisected ([`EDGE_STEPS`] plans) for a `T` with `F <= 0`;
+//!    that halves a stale end's value) until the bracket is below `1e-13 T`, along the branch of
+//!    the root at the pair's first `T`, carried. The zero is then confirmed by a full plan there:
+//!    its shortest path of the type must be that root (the lengths within [`SAME_ROOT`]) and
+//!    arrive (`|F| <= ` [`JUMP_TOLERANCE`] `V T`). That plan's path is the candidate.
+//!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears,
+//!    or the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
+//!    edge is bisected by full plans ([`EDGE_STEPS`]) for a `T` with `F <= 0`;
 //! 4. a converged bracket whose `|F|` is still above [`JUMP_TOLERANCE`] `V T` straddles a jump of
 //!    `L` (a root that appears, disappears or changes branch), not a zero: the scan goes on past it.
 //!
+//! Continuation cannot see a root that appears between full plans. So wherever its answer could
+//! differ from full plans at every scanned `T`, the search starts again with full plans at every
+//! `T` and refines by full plans ([`WindPlan::fell_back`]): when the carried branch does not
+//! change sign where the shortest root does (a shorter root took over), leaves its type, does
+//! not converge, or is not the confirming plan's; and when a full plan finds a type past its zero
+//! that the carried roots did not have. On the 100 bench cases (`plan/wind_mean`) one search in
+//! 100 falls back, and every duration is the full plans' to `2e-12`.
+//!
 //! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
-//! `1e-12 V T`, and no earlier sign change of `F` between scanned `T` exists. What it does not:
-//! a zero between two scanned `T` where `F` is positive at both (it touched zero and rose again
-//! within one step), or one closer than `2^-24` of a step to where the type vanishes.
+//! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
+//! of `F` between scanned `T` exists. What it does not: a zero between two scanned `T` where `F`
+//! is positive at both (it touched zero and rose again within one step), one closer than `2^-24`
+//! of a step to where the type vanishes, or one of a root that appeared and vanished again
+//! between two full plans.
 
 use nalgebra::Vector3;
 
-use super::{Candidate, CscPath, CscType, NoSolution, Plan, plan_until};
+use super::continuation::Carried;
+use super::{Candidate, CscPath, CscType, NoSolution, Plan, plan_until, plan_with_roots_until};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{Pose, Problem, Wind};
 
 /// Intervals of the scan over the bracket of `T`.
 pub const SCAN_STEPS: usize = 48;
 
+/// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
+/// plan's roots there ([`continued`]).
+pub const FULL_EVERY: usize = 8;
+
 /// Bisections of the edge where a type vanishes after a positive `F` ([`plan_in_wind`], step 3).
 pub const EDGE_STEPS: usize = 24;
 
 /// `|F|` at a converged bracket above this times `V T` is a jump of `L`, not a zero.
 pub const JUMP_TOLERANCE: f64 = 1e-7;
+
+/// A carried root and a full plan's shortest of the same type are the same root when their
+/// lengths agree to this, relatively (roots converge to `1e-12`; distinct roots of a type differ
+/// by far more).
+const SAME_ROOT: f64 = 1e-9;
 
 /// The bound of the arcs' share of a path, in `r_v`: at most a full turn each (`2 pi r_v`), and
 /// the straight at most `|D| + 4 r_v` ([`plan_in_wind`]).
@@ -83,7 +111,15 @@ pub struct WindPlan {
     pub arrivals: [Option<Arrival>; 4],
     /// Still-air plans made.
     pub plans: usize,
+    /// Roots carried to another `T` by continuation (each one Newton polish, no seeding).
+    pub carried: usize,
+    /// Whether the search fell back to full plans at every `T` (the module's steps without
+    /// continuation).
+    pub fell_back: bool,
 }
+
+/// Each type's first zero of `F`, as its `T` and the path there.
+type Zeros = [Option<(f64, CscPath)>; 4];
 
 /// The minimum-time candidates of `problem` (its goal over the ground) in `wind`, under
 /// `deadline`, as the module describes.
@@ -92,57 +128,12 @@ pub struct WindPlan {
 /// [`Stopped`] when the deadline passes.
 pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Result<WindPlan, Stopped> {
     let (v, w) = (wind.airspeed(), wind.velocity());
-    let (start, goal) = (*problem.start(), *problem.goal());
-    let vehicle = *problem.vehicle();
-    let distance = (goal.position - start.position).norm();
-    let t_lo = distance / (v + w.norm());
-    let t_hi = (distance + ARCS_BOUND * vehicle.vertical_radius()) / (v - w.norm());
-    let mut plans = 0;
-    let mut at = |t: f64| -> Result<Option<Plan>, Stopped> {
-        let target = Pose { position: goal.position - w * t, direction: goal.direction };
-        match Problem::new(start, target, vehicle) {
-            Ok(virtual_problem) => {
-                plans += 1;
-                plan_until(&virtual_problem, deadline).map(Some)
-            }
-            Err(_) => Ok(None),
-        }
+    let mut search = Search { problem, v, w, deadline, plans: 0, carried: 0 };
+    let (mut found, fell_back) = match search.scan(true)? {
+        Some(found) => (found, false),
+        None => (search.scan(false)?.expect("a scan of full plans always ends"), true),
     };
-    let times: Vec<f64> =
-        (0..=SCAN_STEPS).map(|i| t_lo + (t_hi - t_lo) * i as f64 / SCAN_STEPS as f64).collect();
-    let f = |plan: &Plan, kind: CscType, t: f64| plan.path(kind).map(|p| p.length - v * t);
-    let mut found: [Option<(f64, CscPath)>; 4] = [None, None, None, None];
-    // The scan goes up in `T` for all four types at once and stops when each has its first zero:
-    // a type's zero depends only on the scan up to it, so the later `T` are not planned.
-    let mut previous: [Option<(f64, f64)>; 4] = [None; 4];
-    let mut done = [false; 4];
-    for &t in &times {
-        if done.iter().all(|d| *d) {
-            break;
-        }
-        let plan = at(t)?;
-        for kind in CscType::ALL {
-            let k = kind.index();
-            if done[k] {
-                continue;
-            }
-            let value = plan.as_ref().and_then(|p| f(p, kind, t));
-            let root = match (previous[k], value) {
-                (Some((ta, fa)), Some(fb)) if fa > 0.0 && fb <= 0.0 => {
-                    refine(&mut at, kind, v, (ta, fa), (t, fb))?
-                }
-                // The type vanishes (or the virtual goal comes within 4 r_v) after a positive F:
-                // F may reach zero just before, so look there.
-                (Some((ta, fa)), None) if fa > 0.0 => before_vanishing(&mut at, kind, v, (ta, fa), t)?,
-                _ => None,
-            };
-            if root.is_some() {
-                found[k] = root;
-                done[k] = true;
-            }
-            previous[k] = value.map(|fv| (t, fv));
-        }
-    }
+    let goal = problem.goal().position;
     let mut arrivals = [None; 4];
     let candidates = CscType::ALL.map(|kind| match found[kind.index()].take() {
         Some((t, path)) => {
@@ -151,8 +142,8 @@ pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Resu
             let ground = end + w * duration;
             arrivals[kind.index()] = Some(Arrival {
                 duration,
-                virtual_goal: goal.position - w * t,
-                ground_position_error: (ground - goal.position).norm(),
+                virtual_goal: goal - w * t,
+                ground_position_error: (ground - goal).norm(),
             });
             Candidate::Found(path)
         }
@@ -163,41 +154,262 @@ pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Resu
         .filter_map(Candidate::path)
         .min_by(|a, b| a.length.total_cmp(&b.length))
         .map(|p| p.kind);
-    Ok(WindPlan { plan: Plan { candidates, optimal }, arrivals, plans })
+    let Search { plans, carried, .. } = search;
+    Ok(WindPlan { plan: Plan { candidates, optimal }, arrivals, plans, carried, fell_back })
 }
 
-/// A zero of `F` of `kind` between `a` (`F > 0`) and `b`, where the type does not exist: the edge
-/// of its existence is bisected (at most [`EDGE_STEPS`] plans), and the first `T` found with
-/// `F <= 0` brackets a zero with the last one with `F > 0`.
-fn before_vanishing(
-    at: &mut impl FnMut(f64) -> Result<Option<Plan>, Stopped>,
-    kind: CscType,
+/// The shortest path of each type of `plan`.
+fn shortest(plan: &Plan) -> [Option<CscPath>; 4] {
+    CscType::ALL.map(|kind| plan.path(kind).copied())
+}
+
+/// One wind search: the problem, the airspeed `v`, the wind `w`, and what it has cost.
+struct Search<'a> {
+    problem: &'a Problem,
     v: f64,
-    (mut ta, mut fa): (f64, f64),
-    mut tb: f64,
-) -> Result<Option<(f64, CscPath)>, Stopped> {
-    for _ in 0..EDGE_STEPS {
-        let t = 0.5 * (ta + tb);
-        match at(t)?.and_then(|plan| plan.path(kind).map(|p| p.length - v * t)) {
-            Some(ft) if ft <= 0.0 => return refine(at, kind, v, (ta, fa), (t, ft)),
-            Some(ft) => (ta, fa) = (t, ft),
-            None => tb = t,
-        }
+    w: Vector3<f64>,
+    deadline: &'a Deadline,
+    plans: usize,
+    carried: usize,
+}
+
+impl Search<'_> {
+    /// The still-air problem to the virtual goal of `T = t`; `None` where it is refused (the
+    /// virtual goal within `4 r_v` of the start).
+    fn virtual_problem(&self, t: f64) -> Option<Problem> {
+        let goal = self.problem.goal();
+        let target = Pose { position: goal.position - self.w * t, direction: goal.direction };
+        Problem::new(*self.problem.start(), target, *self.problem.vehicle()).ok()
     }
-    Ok(None)
+
+    /// The full plan at `T = t`.
+    fn plan(&mut self, t: f64) -> Result<Option<Plan>, Stopped> {
+        let Some(problem) = self.virtual_problem(t) else { return Ok(None) };
+        self.plans += 1;
+        plan_until(&problem, self.deadline).map(Some)
+    }
+
+    /// `root` carried to `T = t`, if it stays of type `kind`.
+    fn carry(&mut self, t: f64, root: &Carried, kind: CscType) -> Option<Carried> {
+        let problem = self.virtual_problem(t)?;
+        self.carried += 1;
+        root.to(&problem).filter(|r| r.kind == kind)
+    }
+
+    /// The scanned `T`: [`SCAN_STEPS`] + 1 equally spaced over the bracket, less those more than
+    /// one step below `t_min`, where the straight line to the virtual goal, flown at `V`, takes
+    /// `T` itself: `|Xf - X0 - w T| = V T`. Every path is at least that line, so `F > 0` up to
+    /// `t_min`, and a scan that starts at the last step below it finds what the whole scan finds.
+    fn times(&self) -> Vec<f64> {
+        let (v, w) = (self.v, self.w);
+        let d = self.problem.goal().position - self.problem.start().position;
+        let distance = d.norm();
+        let t_lo = distance / (v + w.norm());
+        let t_hi = (distance + ARCS_BOUND * self.problem.vehicle().vertical_radius()) / (v - w.norm());
+        // (V^2 - w^2) T^2 + 2 (D . w) T - |D|^2 = 0, its positive root.
+        let (a, b) = (v * v - w.norm_squared(), d.dot(&w));
+        let t_min = distance * distance / (b + (b * b + a * distance * distance).sqrt());
+        let step = (t_hi - t_lo) / SCAN_STEPS as f64;
+        let first = (((t_min - t_lo) / step).floor() as usize).saturating_sub(1).min(SCAN_STEPS);
+        (first..=SCAN_STEPS).map(|i| t_lo + (t_hi - t_lo) * i as f64 / SCAN_STEPS as f64).collect()
+    }
+
+    /// Steps 2 to 4 of the module: each type's first zero. With `carry`, only every
+    /// [`FULL_EVERY`]-th scanned `T` is a full plan and the roots are carried between, each zero
+    /// is refined along its carried branch and confirmed by a full plan at the end; `None` when
+    /// anything is not as continuation expects (a branch that changes type, does not converge,
+    /// or disagrees with the full plan), for the caller to scan again without it.
+    fn scan(&mut self, carry: bool) -> Result<Option<Zeros>, Stopped> {
+        let v = self.v;
+        let mut found: Zeros = [None; 4];
+        // Each type's `(T, F, path)` at the last scanned `T`; whether its first zero is known.
+        let mut previous: [Option<(f64, f64, Carried)>; 4] = [None; 4];
+        let mut done = [false; 4];
+        let mut roots: Vec<Carried> = Vec::new();
+        // Whether the last scanned `T` was a full plan's.
+        let mut last_full = true;
+        // The scan stops when each type has its first zero: a type's zero depends only on the
+        // scan up to it, so the later `T` are not planned.
+        for (j, t) in self.times().into_iter().enumerate() {
+            if done.iter().all(|d| *d) {
+                break;
+            }
+            // Each type's shortest root at `t`, and, from a full plan, its verified path.
+            let mut lengths: Option<[Option<Carried>; 4]> = None;
+            let mut planned: [Option<CscPath>; 4] = [None; 4];
+            if carry && j % FULL_EVERY != 0 && !roots.is_empty() {
+                self.deadline.check()?;
+                if let Some(problem) = self.virtual_problem(t) {
+                    // Roots of the types whose zero is known are not carried on.
+                    roots.retain(|r| !done[r.kind.index()]);
+                    self.carried += roots.len();
+                    let moved: Vec<Carried> = roots.iter().filter_map(|r| r.to(&problem)).collect();
+                    let mut carried: [Option<Carried>; 4] = [None; 4];
+                    for root in &moved {
+                        let slot = &mut carried[root.kind.index()];
+                        if slot.is_none_or(|s| root.length < s.length) {
+                            *slot = Some(*root);
+                        }
+                    }
+                    // A type still searched that loses its root here: a full plan decides.
+                    if (0..4).all(|k| done[k] || previous[k].is_none() || carried[k].is_some()) {
+                        lengths = Some(carried);
+                        roots = moved;
+                    }
+                }
+            }
+            let full = lengths.is_none();
+            let lengths = match lengths {
+                Some(lengths) => lengths,
+                None => {
+                    let problem = self.virtual_problem(t);
+                    match problem {
+                        Some(problem) if carry => {
+                            self.plans += 1;
+                            let (plan, all) = plan_with_roots_until(&problem, self.deadline)?;
+                            let of = |path: &CscPath| Carried::of(self.problem, path);
+                            roots = CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect();
+                            planned = shortest(&plan);
+                        }
+                        Some(problem) => {
+                            self.plans += 1;
+                            planned = shortest(&plan_until(&problem, self.deadline)?);
+                        }
+                        None => roots.clear(),
+                    }
+                    planned.map(|p| p.map(|path| Carried::of(self.problem, &path)))
+                }
+            };
+            for kind in CscType::ALL {
+                let k = kind.index();
+                if done[k] {
+                    continue;
+                }
+                let value = lengths[k].map(|r| (r.length - v * t, r));
+                // A type that a full plan finds past its zero, where the carried roots had none
+                // of it: a root that appeared between full plans, whose zero may lie between.
+                if carry
+                    && full
+                    && !last_full
+                    && previous[k].is_none()
+                    && value.is_some_and(|(f, _)| f <= 0.0)
+                {
+                    return Ok(None);
+                }
+                let root = match (previous[k], value) {
+                    (Some(a), Some((fb, _))) if a.1 > 0.0 && fb <= 0.0 => {
+                        if carry {
+                            match self.refine_carried(kind, a, t)? {
+                                Some(root) => Some(root),
+                                None => return Ok(None),
+                            }
+                        } else {
+                            self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?
+                        }
+                    }
+                    // The type vanishes (or the virtual goal comes within 4 r_v) after a positive
+                    // F: F may reach zero just before, so look there.
+                    (Some((ta, fa, _)), None) if fa > 0.0 => self.before_vanishing(kind, (ta, fa), t)?,
+                    _ => None,
+                };
+                if root.is_some() {
+                    found[k] = root;
+                    done[k] = true;
+                }
+                previous[k] = value.map(|(fv, r)| (t, fv, r));
+            }
+            last_full = full;
+        }
+        Ok(Some(found))
+    }
+
+    /// A zero of `F` of `kind` between `a` (`F > 0`) and `b`, where the type does not exist: the
+    /// edge of its existence is bisected (at most [`EDGE_STEPS`] plans), and the first `T` found
+    /// with `F <= 0` brackets a zero with the last one with `F > 0`.
+    fn before_vanishing(
+        &mut self,
+        kind: CscType,
+        (mut ta, mut fa): (f64, f64),
+        mut tb: f64,
+    ) -> Result<Option<(f64, CscPath)>, Stopped> {
+        for _ in 0..EDGE_STEPS {
+            let t = 0.5 * (ta + tb);
+            match self.plan(t)?.and_then(|plan| plan.path(kind).copied()) {
+                Some(p) if p.length - self.v * t <= 0.0 => {
+                    return self.refine(kind, (ta, fa, None), (t, p.length - self.v * t, Some(p)));
+                }
+                Some(p) => (ta, fa) = (t, p.length - self.v * t),
+                None => tb = t,
+            }
+        }
+        Ok(None)
+    }
+
+    /// The zero of `F` of `kind` between `a` (`F > 0`) and `b` (`F <= 0`) by full plans
+    /// ([`illinois`]); `None` when the bracket closes on a jump of `L` or the type vanishes
+    /// inside it.
+    fn refine(
+        &mut self,
+        kind: CscType,
+        a: (f64, f64, Option<CscPath>),
+        b: (f64, f64, Option<CscPath>),
+    ) -> Result<Option<(f64, CscPath)>, Stopped> {
+        let best = illinois(
+            self.v,
+            a,
+            b,
+            |p: &CscPath| p.length,
+            |t, _| Ok(self.plan(t)?.and_then(|plan| plan.path(kind).copied())),
+        )?;
+        Ok(best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * self.v * t).map(|(t, _, path)| (t, path)))
+    }
+
+    /// The zero of `F` of `kind` between `ta` (`F > 0`, path `pa`) and `tb`, along `pa`'s branch
+    /// carried by continuation, confirmed by a full plan at the zero: that plan's shortest path of
+    /// the type must be the carried one. `None` where the carried branch does not change sign by
+    /// `tb` (another branch does), leaves the type, does not converge or is not confirmed.
+    fn refine_carried(
+        &mut self,
+        kind: CscType,
+        (ta, fa, ra): (f64, f64, Carried),
+        tb: f64,
+    ) -> Result<Option<(f64, CscPath)>, Stopped> {
+        let v = self.v;
+        let Some(rb) = self.carry(tb, &ra, kind) else { return Ok(None) };
+        let fb = rb.length - v * tb;
+        if fb > 0.0 {
+            return Ok(None);
+        }
+        let best = illinois(
+            v,
+            (ta, fa, Some(ra)),
+            (tb, fb, Some(rb)),
+            |r: &Carried| r.length,
+            |t, near| Ok(near.and_then(|r| self.carry(t, r, kind))),
+        )?;
+        let Some((t, _, carried)) = best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * v * t) else {
+            return Ok(None);
+        };
+        let confirmed = self.plan(t)?.and_then(|plan| plan.path(kind).copied()).filter(|p| {
+            (p.length - carried.length).abs() <= SAME_ROOT * carried.length
+                && (p.length - v * t).abs() <= JUMP_TOLERANCE * v * t
+        });
+        Ok(confirmed.map(|p| (t, p)))
+    }
 }
 
-/// The zero of `F` of `kind` between `a` (`F > 0`) and `b` (`F <= 0`) by the Illinois method, with
-/// the path at the `T` of the smallest `|F|`; `None` when the bracket closes on a jump of `L` or
-/// the type vanishes inside it.
-fn refine(
-    at: &mut impl FnMut(f64) -> Result<Option<Plan>, Stopped>,
-    kind: CscType,
+/// The zero of `F = L - v T` between `a` (`F > 0`) and `b` (`F <= 0`), each `(T, F, path there)`,
+/// by the Illinois method (regula falsi that halves a stale end's value) until the bracket is below
+/// `1e-13 T` or `|F|` below `1e-12 v T`: `(T, F, path)` of the smallest `|F|` met, or `None` where
+/// `path_at(T, path at the nearer end)` has no path.
+fn illinois<P: Copy>(
     v: f64,
-    (mut ta, mut fa): (f64, f64),
-    (mut tb, mut fb): (f64, f64),
-) -> Result<Option<(f64, CscPath)>, Stopped> {
-    let mut best: Option<(f64, f64, CscPath)> = None;
+    (mut ta, mut fa, mut pa): (f64, f64, Option<P>),
+    (mut tb, mut fb, mut pb): (f64, f64, Option<P>),
+    length: impl Fn(&P) -> f64,
+    mut path_at: impl FnMut(f64, Option<&P>) -> Result<Option<P>, Stopped>,
+) -> Result<Option<(f64, f64, P)>, Stopped> {
+    let mut best: Option<(f64, f64, P)> = None;
     let mut side = 0i8;
     for _ in 0..100 {
         if tb - ta <= 1e-13 * tb {
@@ -205,8 +417,9 @@ fn refine(
         }
         // Regula falsi, kept inside the bracket's middle 98 % so that it always shrinks.
         let t = (ta - fa * (tb - ta) / (fb - fa)).clamp(ta + 0.01 * (tb - ta), tb - 0.01 * (tb - ta));
-        let Some(path) = at(t)?.and_then(|plan| plan.path(kind).copied()) else { return Ok(None) };
-        let ft = path.length - v * t;
+        let near = if t - ta < tb - t { pa.as_ref() } else { pb.as_ref() };
+        let Some(path) = path_at(t, near)? else { return Ok(None) };
+        let ft = length(&path) - v * t;
         if best.as_ref().is_none_or(|(_, fbest, _)| ft.abs() < fbest.abs()) {
             best = Some((t, ft, path));
         }
@@ -214,19 +427,19 @@ fn refine(
             break;
         }
         if ft > 0.0 {
-            (ta, fa) = (t, ft);
+            (ta, fa, pa) = (t, ft, Some(path));
             // Illinois: the end that stayed twice in a row counts half.
             if side == 1 {
                 fb *= 0.5;
             }
             side = 1;
         } else {
-            (tb, fb) = (t, ft);
+            (tb, fb, pb) = (t, ft, Some(path));
             if side == -1 {
                 fa *= 0.5;
             }
             side = -1;
         }
     }
-    Ok(best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * v * t).map(|(t, _, path)| (t, path)))
+    Ok(best)
 }

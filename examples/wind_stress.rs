@@ -1,0 +1,157 @@
+//! Wind stress test: the wind search ([`plan_in_wind`]) against a scan of `T` eight times denser
+//! with a full still-air plan at every scanned `T`, over the solver's adversarial families, each
+//! case in a wind of up to 0.7 times its airspeed in any direction.
+//!
+//! ```text
+//! cargo run --release --example wind_stress -- FAMILY|all [CASES]
+//! ```
+//!
+//! Families as in `seeding_stress` (`support/families.rs`); `all` runs every one. For every case
+//! and type it reports where the dense scan finds an arrival the search does not (lost), or an
+//! earlier one (later: the search's time more than `1e-9` relative after the scan's). Where the
+//! search finds an earlier arrival than the scan, that arrival is checked on its own (the type's
+//! full plan at that time arrives, `|F| <= 1e-7 V T`); one that fails counts as wrong. It prints
+//! per family the search's mean still-air plans, carried roots and fallbacks (`WindPlan`), and
+//! its mean time against still-air plans of the same cases timed in the same run. The figures in
+//! BENCHMARKS.md come from `all 100` (seed 42).
+
+#[path = "support/families.rs"]
+mod families;
+
+use std::time::Instant;
+
+use csc3d::deadline::Deadline;
+use csc3d::model::{Pose, Problem, Wind};
+use csc3d::solver::wind::{SCAN_STEPS, plan_in_wind};
+use csc3d::solver::{CscType, plan};
+use families::{FAMILIES, Rng, case};
+
+/// How many times denser than the search's the reference scan is.
+const DENSER: usize = 8;
+
+/// `F = L - V T` of each type at `T = t`: the full plan to the virtual goal.
+fn f(problem: &Problem, wind: &Wind, t: f64) -> [Option<f64>; 4] {
+    let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
+    let Ok(virtual_problem) = Problem::new(*problem.start(), goal, *problem.vehicle()) else {
+        return [None; 4];
+    };
+    let planned = plan(&virtual_problem);
+    CscType::ALL.map(|k| planned.path(k).map(|p| p.length - wind.airspeed() * t))
+}
+
+/// Each type's first zero of `F` by a scan of `DENSER * SCAN_STEPS` intervals over a bracket a
+/// little wider than the search's, each sign change bisected and kept where `F` is continuous.
+fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
+    let (v, w) = (wind.airspeed(), wind.velocity().norm());
+    let distance = problem.distance();
+    let lo = 0.9 * distance / (v + w);
+    let hi = (distance + 20.0 * problem.vehicle().vertical_radius()) / (v - w);
+    let steps = DENSER * SCAN_STEPS;
+    let mut zeros = [None; 4];
+    let mut previous: [Option<(f64, f64)>; 4] = [None; 4];
+    for i in 0..=steps {
+        if zeros.iter().all(Option::is_some) {
+            break;
+        }
+        let t = lo + (hi - lo) * i as f64 / steps as f64;
+        let values = f(problem, wind, t);
+        for k in 0..4 {
+            if zeros[k].is_some() {
+                continue;
+            }
+            if let (Some((mut a, fa)), Some(fb)) = (previous[k], values[k])
+                && fa > 0.0
+                && fb <= 0.0
+            {
+                let (mut b, mut end) = (t, fb);
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    match f(problem, wind, m)[k] {
+                        Some(fm) if fm > 0.0 => a = m,
+                        Some(fm) => (b, end) = (m, fm),
+                        None => break,
+                    }
+                }
+                if end.abs() <= 1e-6 * v * b {
+                    zeros[k] = Some(b);
+                }
+            }
+            previous[k] = values[k].map(|fv| (t, fv));
+        }
+    }
+    zeros
+}
+
+/// What one family's run found: (lost, later, wrong).
+fn run(family: &str, cases: usize) -> (usize, usize, usize) {
+    let mut rng = Rng(42);
+    let (mut lost, mut later, mut wrong, mut earlier, mut compared) = (0, 0, 0, 0, 0);
+    let (mut plans, mut carried, mut fell_back) = (0, 0, 0);
+    let (mut wind_time, mut still_time) = (0.0, 0.0);
+    for i in 0..cases {
+        let Some(p) = case(family, &mut rng) else {
+            eprintln!("unknown family `{family}`");
+            std::process::exit(2);
+        };
+        let airspeed = p.vehicle().airspeed();
+        let wind =
+            Wind::new(rng.unit() * airspeed * rng.range(0.0, 0.7), airspeed).expect("below the airspeed");
+        let clock = Instant::now();
+        let ours = plan_in_wind(&p, &wind, &Deadline::never()).expect("no deadline");
+        wind_time += clock.elapsed().as_secs_f64();
+        let clock = Instant::now();
+        std::hint::black_box(plan(std::hint::black_box(&p)));
+        still_time += clock.elapsed().as_secs_f64();
+        (plans, carried, fell_back) =
+            (plans + ours.plans, carried + ours.carried, fell_back + ours.fell_back as usize);
+        let reference = scanned(&p, &wind);
+        for kind in CscType::ALL {
+            compared += 1;
+            let k = kind.index();
+            match (ours.arrivals[k].map(|a| a.duration), reference[k]) {
+                (None, Some(b)) => {
+                    lost += 1;
+                    println!(
+                        "{family} case {i} {kind}: search none, scan {b} (fell back: {})",
+                        ours.fell_back
+                    );
+                }
+                (Some(a), Some(b)) if a > b * (1.0 + 1e-9) => {
+                    later += 1;
+                    println!("{family} case {i} {kind}: search {a}, scan {b}");
+                }
+                (Some(a), b) if b.is_none_or(|b| a < b * (1.0 - 1e-9)) => {
+                    earlier += 1;
+                    let fa = f(&p, &wind, a)[k];
+                    if fa.is_none_or(|fa| fa.abs() > 1e-7 * airspeed * a) {
+                        wrong += 1;
+                        println!("{family} case {i} {kind}: search {a} (F {fa:?}), scan {b:?}");
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    let n = cases.max(1) as f64;
+    println!(
+        "{family}: {compared} type-cases, {lost} lost, {later} later, {earlier} earlier ({wrong} wrong); \
+         per search {:.1} plans, {:.1} carried roots, {fell_back} fell back; time {:.1}x a still-air plan",
+        plans as f64 / n,
+        carried as f64 / n,
+        wind_time / still_time,
+    );
+    (lost, later, wrong)
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let family = args.next().unwrap_or_else(|| "random".into());
+    let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(100);
+    let families: Vec<&str> = if family == "all" { FAMILIES.to_vec() } else { vec![family.as_str()] };
+    let (mut lost, mut later, mut wrong) = (0, 0, 0);
+    for family in families {
+        let (l, g, w) = run(family, cases);
+        (lost, later, wrong) = (lost + l, later + g, wrong + w);
+    }
+    println!("total: {lost} lost, {later} later, {wrong} wrong");
+}
