@@ -13,8 +13,29 @@
 use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
-use super::{Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, arc_variants, off_line, polish_unless};
-use crate::model::Problem;
+use super::{
+    Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, angle_apart, arc_variants, off_line, polish_unless,
+};
+use crate::model::{Problem, Vehicle};
+
+/// A problem's closure equations, prepared once for every root carried to it.
+pub struct Target {
+    frame: Frame,
+    near_collinear: bool,
+    vehicle: Vehicle,
+}
+
+impl Target {
+    /// The equations of `problem`, in its start-relative frame as a plan solves them.
+    pub fn new(problem: &Problem) -> Self {
+        let local = problem.relative_to_start();
+        Self {
+            frame: Frame::new(&local),
+            near_collinear: off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin(),
+            vehicle: *problem.vehicle(),
+        }
+    }
+}
 
 /// A root of the closure equations, carried from problem to problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,21 +70,32 @@ impl Carried {
         Self { p, kind: path.kind, length: path.length }
     }
 
-    /// This root carried to `problem` (a problem with the same start pose, goal direction and
+    /// A seed on the line through two roots of one branch: the unknowns the fraction `s` of the
+    /// way from `self` to `other` (beyond `other` for `s > 1`), each angle the shorter way round;
+    /// the kind and length are `other`'s. Not a root: a guess to carry ([`Carried::to`]).
+    pub fn toward(&self, other: &Self, s: f64) -> Self {
+        let mut p = other.p;
+        for i in 0..5 {
+            let d = other.p[i] - self.p[i];
+            // The difference of two angles, the shorter way round (the straight's length as it is).
+            let d = if i < 4 { angle_apart(other.p[i], self.p[i]).copysign(d.sin()) } else { d };
+            p[i] = self.p[i] + d * s;
+        }
+        Self { p, ..*other }
+    }
+
+    /// This root carried to `target` (a problem with the same start pose, goal direction and
     /// vehicle as the one it was found for): the root the damped Newton iteration reaches from
     /// its unknowns, of its own type where the root still belongs to it, else of the type it
     /// moved to. `None` where the iteration does not converge or the straight comes out negative
     /// (as a plan drops such a root).
-    pub fn to(&self, problem: &Problem) -> Option<Self> {
-        let local = problem.relative_to_start();
-        let frame = Frame::new(&local);
-        let near_collinear = off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin();
-        let root = polish_unless(&frame, self.p, [true; 5], near_collinear, |_| false)?;
+    pub fn to(&self, target: &Target) -> Option<Self> {
+        let Target { frame, near_collinear, vehicle } = target;
+        let root = polish_unless(frame, self.p, [true; 5], *near_collinear, |_| false)?;
         let l = root.p[4];
         if l < -frame.tolerance() {
             return None;
         }
-        let vehicle = problem.vehicle();
         let rv = vehicle.vertical_radius();
         // Each arc's kinds with their lengths, as the plan's build reads them.
         let arcs = |basis: &ArcBasis, a: f64, b: f64| {
@@ -107,7 +139,7 @@ mod tests {
     fn a_root_carried_to_its_own_problem_keeps_its_type_and_length() {
         let p = problem(Vector3::new(300.0, 400.0, 500.0));
         for path in plan(&p).candidates.iter().filter_map(|c| c.path()) {
-            let carried = Carried::of(&p, path).to(&p).expect("a root is its own continuation");
+            let carried = Carried::of(&p, path).to(&Target::new(&p)).expect("a root is its own continuation");
             assert_eq!(carried.kind, path.kind);
             assert!(
                 (carried.length - path.length).abs() <= 1e-9 * path.length,
@@ -120,13 +152,28 @@ mod tests {
     }
 
     #[test]
+    fn a_seed_between_two_roots_goes_the_shorter_way_round_each_angle() {
+        use std::f64::consts::{PI, TAU};
+        let a =
+            Carried { p: Params::new(0.1, TAU - 0.1, 1.0, -3.0, 2.0), kind: CscType::ALL[0], length: 1.0 };
+        let b = Carried { p: Params::new(TAU - 0.1, 0.1, 1.2, 3.0, 4.0), ..a };
+        let seed = a.toward(&b, 0.5);
+        for (i, want) in [0.0, 0.0, 1.1, -PI, 3.0].into_iter().enumerate() {
+            let got = seed.p[i];
+            assert!(angle_apart(got, want) <= 1e-12, "unknown {i}: {got}, expected {want} (mod 2 pi)");
+        }
+        assert!((seed.p[4] - 3.0).abs() <= 1e-12, "the straight is not an angle: {}", seed.p[4]);
+    }
+
+    #[test]
     fn a_root_carried_a_little_way_is_the_plan_of_the_moved_goal() {
         let from = problem(Vector3::new(300.0, 400.0, 500.0));
         let to = problem(Vector3::new(303.0, 398.0, 501.0));
         let (before, after) = (plan(&from), plan(&to));
         for kind in CscType::ALL {
             let (Some(a), Some(b)) = (before.path(kind), after.path(kind)) else { continue };
-            let carried = Carried::of(&from, a).to(&to).unwrap_or_else(|| panic!("{kind} not carried"));
+            let carried =
+                Carried::of(&from, a).to(&Target::new(&to)).unwrap_or_else(|| panic!("{kind} not carried"));
             assert_eq!(carried.kind, kind);
             assert!(
                 (carried.length - b.length).abs() <= 1e-9 * b.length,

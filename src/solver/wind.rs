@@ -20,17 +20,21 @@
 //!    (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of the start are skipped.
 //!    Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which keeps all the roots it
 //!    finds; at the `T` between, those roots are carried by continuation ([`Carried`]: one
-//!    Newton polish each, no seeding), and each type's `F` is that of its shortest carried root.
-//!    A `T` where a type still searched loses its carried root is planned in full;
+//!    Newton polish each, no seeding, from a seed on the line through the branch's last two
+//!    roots), and each type's `F` is that of its shortest carried root. A `T` where a type still
+//!    searched loses its carried root is planned in full;
 //! 3. for each type, the first pair of consecutive scanned `T` where the type exists at both and
 //!    `F` falls from positive to zero or below is refined by the Illinois method (regula falsi
 //!    that halves a stale end's value) until the bracket is below `1e-13 T`, along the branch of
-//!    the root at the pair's first `T`, carried. The zero is then confirmed by a full plan there:
-//!    its shortest path of the type must be that root (the lengths within [`SAME_ROOT`]) and
-//!    arrive (`|F| <= ` [`JUMP_TOLERANCE`] `V T`). That plan's path is the candidate.
+//!    the root at the pair's first `T`, carried (each seed on the line through the bracket's
+//!    roots). The zero is then confirmed by a full plan there: its shortest path of the type must
+//!    be that root (the lengths within [`SAME_ROOT`]) and arrive (`|F| <= ` [`JUMP_TOLERANCE`]
+//!    `V T`). That plan's path is the candidate.
 //!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears,
 //!    or the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
-//!    edge is bisected by full plans ([`EDGE_STEPS`]) for a `T` with `F <= 0`;
+//!    edge is bisected along the carried branch ([`EDGE_STEPS`] steps) for a `T` with `F <= 0`,
+//!    refined and confirmed as above; where there is none, the full plan at the last `T` before
+//!    the edge must have that root as its type's shortest;
 //! 4. a converged bracket whose `|F|` is still above [`JUMP_TOLERANCE`] `V T` straddles a jump of
 //!    `L` (a root that appears, disappears or changes branch), not a zero: the scan goes on past it.
 //!
@@ -38,9 +42,10 @@
 //! differ from full plans at every scanned `T`, the search starts again with full plans at every
 //! `T` and refines by full plans ([`WindPlan::fell_back`]): when the carried branch does not
 //! change sign where the shortest root does (a shorter root took over), leaves its type, does
-//! not converge, or is not the confirming plan's; and when a full plan finds a type past its zero
-//! that the carried roots did not have. On the 100 bench cases (`plan/wind_mean`) one search in
-//! 100 falls back, and every duration is the full plans' to `2e-12`.
+//! not converge, or is not the confirming plan's (or, before an edge, the last plan's); and when
+//! a full plan finds a type past its zero that the carried roots did not have. On the 100 bench
+//! cases (`plan/wind_mean`) one search falls back, and every duration is the full plans' to
+//! `1.1e-13`; `examples/wind_stress` finds the same misses either way.
 //!
 //! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
 //! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
@@ -51,8 +56,8 @@
 
 use nalgebra::Vector3;
 
-use super::continuation::Carried;
-use super::{Candidate, CscPath, CscType, NoSolution, Plan, plan_until, plan_with_roots_until};
+use super::continuation::{Carried, Target};
+use super::{Candidate, CscPath, CscType, NoSolution, Plan, Roots, plan_until, plan_with_roots_until};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{Pose, Problem, Wind};
 
@@ -189,11 +194,18 @@ impl Search<'_> {
         plan_until(&problem, self.deadline).map(Some)
     }
 
-    /// `root` carried to `T = t`, if it stays of type `kind`.
-    fn carry(&mut self, t: f64, root: &Carried, kind: CscType) -> Option<Carried> {
-        let problem = self.virtual_problem(t)?;
+    /// Every root of a full plan, to carry.
+    fn carried_roots(&self, all: &Roots) -> Vec<(Carried, Option<Carried>)> {
+        let of = |path: &CscPath| (Carried::of(self.problem, path), None);
+        CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect()
+    }
+
+    /// A root of type `kind` carried to `T = t` from the seed `seed`, else from `root` (the root
+    /// the seed was extrapolated from), if it stays of the type.
+    fn carry(&mut self, t: f64, seed: &Carried, root: &Carried, kind: CscType) -> Option<Carried> {
+        let target = Target::new(&self.virtual_problem(t)?);
         self.carried += 1;
-        root.to(&problem).filter(|r| r.kind == kind)
+        seed.to(&target).or_else(|| root.to(&target)).filter(|r| r.kind == kind)
     }
 
     /// The scanned `T`: [`SCAN_STEPS`] + 1 equally spaced over the bracket, less those more than
@@ -225,27 +237,41 @@ impl Search<'_> {
         // Each type's `(T, F, path)` at the last scanned `T`; whether its first zero is known.
         let mut previous: [Option<(f64, f64, Carried)>; 4] = [None; 4];
         let mut done = [false; 4];
-        let mut roots: Vec<Carried> = Vec::new();
+        // Every root being carried, at `roots_at`, each with the same branch's root at the
+        // scanned `T` before (`earlier_at`) once it has been carried: its two last roots make the
+        // next one's seed, on the line through them.
+        let mut roots: Vec<(Carried, Option<Carried>)> = Vec::new();
+        let (mut roots_at, mut earlier_at) = (0.0, 0.0);
         // Whether the last scanned `T` was a full plan's.
         let mut last_full = true;
         // The scan stops when each type has its first zero: a type's zero depends only on the
         // scan up to it, so the later `T` are not planned.
-        for (j, t) in self.times().into_iter().enumerate() {
+        // Scanned `T` since the last full plan.
+        let mut since_full = 0;
+        for t in self.times() {
             if done.iter().all(|d| *d) {
                 break;
             }
             // Each type's shortest root at `t`, and, from a full plan, its verified path.
             let mut lengths: Option<[Option<Carried>; 4]> = None;
             let mut planned: [Option<CscPath>; 4] = [None; 4];
-            if carry && j % FULL_EVERY != 0 && !roots.is_empty() {
+            if carry && since_full % FULL_EVERY != 0 && !roots.is_empty() {
                 self.deadline.check()?;
                 if let Some(problem) = self.virtual_problem(t) {
                     // Roots of the types whose zero is known are not carried on.
-                    roots.retain(|r| !done[r.kind.index()]);
+                    roots.retain(|(r, _)| !done[r.kind.index()]);
                     self.carried += roots.len();
-                    let moved: Vec<Carried> = roots.iter().filter_map(|r| r.to(&problem)).collect();
+                    let target = Target::new(&problem);
+                    let ahead = (t - earlier_at) / (roots_at - earlier_at);
+                    let moved: Vec<(Carried, Option<Carried>)> = roots
+                        .iter()
+                        .filter_map(|(r, earlier)| {
+                            let seeded = earlier.and_then(|e| e.toward(r, ahead).to(&target));
+                            seeded.or_else(|| r.to(&target)).map(|m| (m, Some(*r)))
+                        })
+                        .collect();
                     let mut carried: [Option<Carried>; 4] = [None; 4];
-                    for root in &moved {
+                    for (root, _) in &moved {
                         let slot = &mut carried[root.kind.index()];
                         if slot.is_none_or(|s| root.length < s.length) {
                             *slot = Some(*root);
@@ -254,11 +280,12 @@ impl Search<'_> {
                     // A type still searched that loses its root here: a full plan decides.
                     if (0..4).all(|k| done[k] || previous[k].is_none() || carried[k].is_some()) {
                         lengths = Some(carried);
-                        roots = moved;
+                        (roots, earlier_at, roots_at) = (moved, roots_at, t);
                     }
                 }
             }
             let full = lengths.is_none();
+            since_full = if full { 1 } else { since_full + 1 };
             let lengths = match lengths {
                 Some(lengths) => lengths,
                 None => {
@@ -267,8 +294,7 @@ impl Search<'_> {
                         Some(problem) if carry => {
                             self.plans += 1;
                             let (plan, all) = plan_with_roots_until(&problem, self.deadline)?;
-                            let of = |path: &CscPath| Carried::of(self.problem, path);
-                            roots = CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect();
+                            (roots, roots_at) = (self.carried_roots(&all), t);
                             planned = shortest(&plan);
                         }
                         Some(problem) => {
@@ -299,7 +325,11 @@ impl Search<'_> {
                 let root = match (previous[k], value) {
                     (Some(a), Some((fb, _))) if a.1 > 0.0 && fb <= 0.0 => {
                         if carry {
-                            match self.refine_carried(kind, a, t)? {
+                            // Along the branch of the root at the first T: where it does not
+                            // change sign by `t`, another root did.
+                            let carried = self.carry(t, &a.2, &a.2, kind).filter(|r| r.length - v * t <= 0.0);
+                            let Some(rb) = carried else { return Ok(None) };
+                            match self.refine_carried(kind, a, (t, rb.length - v * t, rb))? {
                                 Some(root) => Some(root),
                                 None => return Ok(None),
                             }
@@ -309,7 +339,16 @@ impl Search<'_> {
                     }
                     // The type vanishes (or the virtual goal comes within 4 r_v) after a positive
                     // F: F may reach zero just before, so look there.
-                    (Some((ta, fa, _)), None) if fa > 0.0 => self.before_vanishing(kind, (ta, fa), t)?,
+                    (Some(a), None) if a.1 > 0.0 => {
+                        if carry {
+                            match self.before_vanishing_carried(kind, a, t)? {
+                                Some(root) => root,
+                                None => return Ok(None),
+                            }
+                        } else {
+                            self.before_vanishing(kind, (a.0, a.1), t)?
+                        }
+                    }
                     _ => None,
                 };
                 if root.is_some() {
@@ -359,33 +398,59 @@ impl Search<'_> {
             a,
             b,
             |p: &CscPath| p.length,
-            |t, _| Ok(self.plan(t)?.and_then(|plan| plan.path(kind).copied())),
+            |t, _, _| Ok(self.plan(t)?.and_then(|plan| plan.path(kind).copied())),
         )?;
         Ok(best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * self.v * t).map(|(t, _, path)| (t, path)))
     }
 
-    /// The zero of `F` of `kind` between `ta` (`F > 0`, path `pa`) and `tb`, along `pa`'s branch
-    /// carried by continuation, confirmed by a full plan at the zero: that plan's shortest path of
-    /// the type must be the carried one. `None` where the carried branch does not change sign by
-    /// `tb` (another branch does), leaves the type, does not converge or is not confirmed.
+    /// [`Search::before_vanishing`] along the branch of `ra`, the type's root at `ta`, carried:
+    /// `Some` of what it finds, where a zero is confirmed ([`Search::refine_carried`]) or, where
+    /// none is found, the full plan at the last `T` before the edge has that root as its
+    /// shortest; `None` otherwise.
+    fn before_vanishing_carried(
+        &mut self,
+        kind: CscType,
+        (mut ta, mut fa, mut ra): (f64, f64, Carried),
+        mut tb: f64,
+    ) -> Result<Option<Option<(f64, CscPath)>>, Stopped> {
+        let v = self.v;
+        for _ in 0..EDGE_STEPS {
+            let t = 0.5 * (ta + tb);
+            match self.carry(t, &ra, &ra, kind) {
+                Some(r) if r.length - v * t <= 0.0 => {
+                    return Ok(self.refine_carried(kind, (ta, fa, ra), (t, r.length - v * t, r))?.map(Some));
+                }
+                Some(r) => (ta, fa, ra) = (t, r.length - v * t, r),
+                None => tb = t,
+            }
+        }
+        let planned = self.plan(ta)?.and_then(|plan| plan.path(kind).map(|p| p.length));
+        Ok(planned.is_some_and(|length| (length - ra.length).abs() <= SAME_ROOT * ra.length).then_some(None))
+    }
+
+    /// The zero of `F` of `kind` between `a` (`F > 0`) and `b` (`F <= 0`), each `(T, F, root)`,
+    /// along the branch of `a`'s root carried by continuation (`b`'s root is that branch's),
+    /// confirmed by a full plan at the zero: that plan's shortest path of the type must be the
+    /// carried root. `None` where the branch leaves the type, does not converge or is not
+    /// confirmed.
     fn refine_carried(
         &mut self,
         kind: CscType,
         (ta, fa, ra): (f64, f64, Carried),
-        tb: f64,
+        (tb, fb, rb): (f64, f64, Carried),
     ) -> Result<Option<(f64, CscPath)>, Stopped> {
         let v = self.v;
-        let Some(rb) = self.carry(tb, &ra, kind) else { return Ok(None) };
-        let fb = rb.length - v * tb;
-        if fb > 0.0 {
-            return Ok(None);
-        }
         let best = illinois(
             v,
             (ta, fa, Some(ra)),
             (tb, fb, Some(rb)),
             |r: &Carried| r.length,
-            |t, near| Ok(near.and_then(|r| self.carry(t, r, kind))),
+            |t, (ta, ra), (tb, rb)| {
+                // Seeded on the line through the bracket's roots, both of the branch.
+                let (Some(ra), Some(rb)) = (ra, rb) else { return Ok(None) };
+                let near = if t - ta < tb - t { ra } else { rb };
+                Ok(self.carry(t, &ra.toward(rb, (t - ta) / (tb - ta)), near, kind))
+            },
         )?;
         let Some((t, _, carried)) = best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * v * t) else {
             return Ok(None);
@@ -401,13 +466,13 @@ impl Search<'_> {
 /// The zero of `F = L - v T` between `a` (`F > 0`) and `b` (`F <= 0`), each `(T, F, path there)`,
 /// by the Illinois method (regula falsi that halves a stale end's value) until the bracket is below
 /// `1e-13 T` or `|F|` below `1e-12 v T`: `(T, F, path)` of the smallest `|F|` met, or `None` where
-/// `path_at(T, path at the nearer end)` has no path.
+/// `path_at(T, (T, path) at the bracket's lower end, the same at its upper end)` has no path.
 fn illinois<P: Copy>(
     v: f64,
     (mut ta, mut fa, mut pa): (f64, f64, Option<P>),
     (mut tb, mut fb, mut pb): (f64, f64, Option<P>),
     length: impl Fn(&P) -> f64,
-    mut path_at: impl FnMut(f64, Option<&P>) -> Result<Option<P>, Stopped>,
+    mut path_at: impl FnMut(f64, (f64, Option<&P>), (f64, Option<&P>)) -> Result<Option<P>, Stopped>,
 ) -> Result<Option<(f64, f64, P)>, Stopped> {
     let mut best: Option<(f64, f64, P)> = None;
     let mut side = 0i8;
@@ -417,8 +482,7 @@ fn illinois<P: Copy>(
         }
         // Regula falsi, kept inside the bracket's middle 98 % so that it always shrinks.
         let t = (ta - fa * (tb - ta) / (fb - fa)).clamp(ta + 0.01 * (tb - ta), tb - 0.01 * (tb - ta));
-        let near = if t - ta < tb - t { pa.as_ref() } else { pb.as_ref() };
-        let Some(path) = path_at(t, near)? else { return Ok(None) };
+        let Some(path) = path_at(t, (ta, pa.as_ref()), (tb, pb.as_ref()))? else { return Ok(None) };
         let ft = length(&path) - v * t;
         if best.as_ref().is_none_or(|(_, fbest, _)| ft.abs() < fbest.abs()) {
             best = Some((t, ft, path));
