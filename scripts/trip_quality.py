@@ -64,9 +64,12 @@ def lkh_reference(base, targets, closed):
     poses = [{"position": p, "direction": heading(k)} for p in targets for k in range(HEADINGS)]
     lengths = post(base, "/v1/table", {"poses": poses, "vehicle": VEHICLE})["lengths"]
     finite = [x for row in lengths for x in row if x is not None]
-    # Decimetres: LKH multiplies costs by its precision (100) in 32-bit integers, so the largest
-    # arc must stay below about 2e7. The route re-scores the answer exactly.
-    big = int(sum(sorted(finite)[-n:]) * 10) + 1
+    # LKH multiplies costs by its precision (100) in 32-bit integers and adds them up: with the
+    # largest arc above about 2e6 units its gains overflow (an assertion in LinKernighan.c, at
+    # n = 50 in decimetres). So the unit is a decimetre where that fits and coarser where not (a
+    # few metres at n = 50); the route re-scores the answer exactly.
+    unit = max(0.1, 4 * sum(sorted(finite)[-n:]) / 2e6)
+    big = int(sum(sorted(finite)[-n:]) / unit) + 1
     # Noon-Bean: inside a cluster a zero-cost cycle; leaving cluster i from node k costs the edge
     # from node k + 1 (the node the tour entered by) plus a constant that makes every tour visit a
     # cluster in one go.
@@ -87,7 +90,7 @@ def lkh_reference(base, targets, closed):
                         value = 0  # an open trip's return to target 0 is free
                     else:
                         cell = lengths[entry][b]
-                        value = 2 * big if cell is None else int(round(cell * 10))
+                        value = 2 * big if cell is None else round(cell / unit)
                     cost[a][b] = value + penalty
     tour = elkai.DistanceMatrix(cost).solve_tsp(runs=1)[:-1]
     # Each cluster's chosen heading is the node the tour enters it by.
