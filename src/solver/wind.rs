@@ -194,7 +194,7 @@ impl Search<'_> {
         plan_until(&problem, self.deadline).map(Some)
     }
 
-    /// Every root of a full plan, to carry.
+    /// Every root of a full plan, to carry (none carried yet, so without an earlier root).
     fn carried_roots(&self, all: &Roots) -> Vec<(Carried, Option<Carried>)> {
         let of = |path: &CscPath| (Carried::of(self.problem, path), None);
         CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect()
@@ -234,7 +234,7 @@ impl Search<'_> {
     fn scan(&mut self, carry: bool) -> Result<Option<Zeros>, Stopped> {
         let v = self.v;
         let mut found: Zeros = [None; 4];
-        // Each type's `(T, F, path)` at the last scanned `T`; whether its first zero is known.
+        // Each type's `(T, F, root)` at the last scanned `T`; whether its first zero is known.
         let mut previous: [Option<(f64, f64, Carried)>; 4] = [None; 4];
         let mut done = [false; 4];
         // Every root being carried, at `roots_at`, each with the same branch's root at the
@@ -242,12 +242,10 @@ impl Search<'_> {
         // next one's seed, on the line through them.
         let mut roots: Vec<(Carried, Option<Carried>)> = Vec::new();
         let (mut roots_at, mut earlier_at) = (0.0, 0.0);
-        // Whether the last scanned `T` was a full plan's.
-        let mut last_full = true;
+        // Whether the last scanned `T` was a full plan's, and how many `T` since the last one.
+        let (mut last_full, mut since_full) = (true, 0);
         // The scan stops when each type has its first zero: a type's zero depends only on the
         // scan up to it, so the later `T` are not planned.
-        // Scanned `T` since the last full plan.
-        let mut since_full = 0;
         for t in self.times() {
             if done.iter().all(|d| *d) {
                 break;
