@@ -65,7 +65,7 @@ use crate::model::{Pose, Problem, Wind};
 pub const SCAN_STEPS: usize = 48;
 
 /// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
-/// plan's roots there ([`continued`]).
+/// plan's roots there ([`Carried`]).
 pub const FULL_EVERY: usize = 8;
 
 /// Bisections of the edge where a type vanishes after a positive `F` ([`plan_in_wind`], step 3).
@@ -200,12 +200,14 @@ impl Search<'_> {
         CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect()
     }
 
-    /// A root of type `kind` carried to `T = t` from the seed `seed`, else from `root` (the root
-    /// the seed was extrapolated from), if it stays of the type.
+    /// A root of type `kind` carried to `T = t` from the seed `seed`, else (where that does not
+    /// converge and `root` is another seed) from `root`, the root the seed was extrapolated
+    /// from; if it stays of the type.
     fn carry(&mut self, t: f64, seed: &Carried, root: &Carried, kind: CscType) -> Option<Carried> {
         let target = Target::new(&self.virtual_problem(t)?);
         self.carried += 1;
-        seed.to(&target).or_else(|| root.to(&target)).filter(|r| r.kind == kind)
+        let again = || (seed != root).then(|| root.to(&target)).flatten();
+        seed.to(&target).or_else(again).filter(|r| r.kind == kind)
     }
 
     /// The scanned `T`: [`SCAN_STEPS`] + 1 equally spaced over the bracket, less those more than
@@ -253,13 +255,14 @@ impl Search<'_> {
             // Each type's shortest root at `t`, and, from a full plan, its verified path.
             let mut lengths: Option<[Option<Carried>; 4]> = None;
             let mut planned: [Option<CscPath>; 4] = [None; 4];
+            let problem = self.virtual_problem(t);
             if carry && since_full % FULL_EVERY != 0 && !roots.is_empty() {
                 self.deadline.check()?;
-                if let Some(problem) = self.virtual_problem(t) {
+                if let Some(problem) = &problem {
                     // Roots of the types whose zero is known are not carried on.
                     roots.retain(|(r, _)| !done[r.kind.index()]);
                     self.carried += roots.len();
-                    let target = Target::new(&problem);
+                    let target = Target::new(problem);
                     let ahead = (t - earlier_at) / (roots_at - earlier_at);
                     let moved: Vec<(Carried, Option<Carried>)> = roots
                         .iter()
@@ -287,7 +290,6 @@ impl Search<'_> {
             let lengths = match lengths {
                 Some(lengths) => lengths,
                 None => {
-                    let problem = self.virtual_problem(t);
                     match problem {
                         Some(problem) if carry => {
                             self.plans += 1;
