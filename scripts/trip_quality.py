@@ -11,7 +11,11 @@ compared with `/v1/trip` on the same targets. Closed instances are roundtrips; o
 target 0 and end anywhere.
 
     python3 -m pip install elkai
-    python3 scripts/trip_quality.py target/release/csc3d [--sizes 20 50] [--seeds 10]
+    python3 scripts/trip_quality.py target/release/csc3d [--sizes 20 50] [--seeds 10] [--references FILE]
+
+`--references FILE` keeps the re-scored LKH lengths in a JSON file, read before the run and
+written after each instance: LKH and its 16n x 16n table take most of a run, and the reference
+changes only with the solver, so a change to the trip search alone can be measured again quickly.
 
 Starts its own server (with the table cap raised), prints one line per instance and a table of
 mean and worst ratios (trip length / LKH's re-scored length) per size and kind.
@@ -114,7 +118,15 @@ def main():
     parser.add_argument("--sizes", type=int, nargs="+", default=[20, 50])
     parser.add_argument("--densities", type=float, nargs="+", default=[0.05, 0.1, 0.2])
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--references", help="a JSON file of LKH lengths kept between runs")
     args = parser.parse_args()
+    references = {}
+    if args.references:
+        try:
+            with open(args.references) as f:
+                references = json.load(f)
+        except FileNotFoundError:
+            pass
     port = free_port()
     server = subprocess.Popen(
         [args.binary, "--port", str(port), "--max-table-cells", "1000000", "--request-timeout", "900",
@@ -146,7 +158,13 @@ def main():
                             print(failures[-1], flush=True)
                             continue
                         seconds = time.perf_counter() - started
-                        reference = lkh_reference(base, targets, closed)
+                        key = f"n {n} {kind} d {density} seed {seed}"
+                        if key not in references:
+                            references[key] = lkh_reference(base, targets, closed)
+                            if args.references:
+                                with open(args.references, "w") as f:
+                                    json.dump(references, f, indent=0, sort_keys=True)
+                        reference = references[key]
                         ratio = trip["length"] / reference
                         ratios.setdefault((n, closed), []).append(ratio)
                         print(f"n {n} {kind} d {density} seed {seed}: trip {trip['length']:.1f} m in {seconds:.2f} s, "

@@ -15,7 +15,18 @@ use crate::model::{Problem, Vehicle};
 
 /// Most headings a target may have in the order search (the programme's vectors live on the
 /// stack).
-pub(super) const MAX_HEADINGS: usize = 32;
+pub(super) const MAX_HEADINGS: usize = 16;
+
+/// The cost of a pair of targets to the local search.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Edge<'c> {
+    /// The lengths between their headings, row-major in the first target's.
+    Costs(&'c [f64]),
+    /// Not planned: a lower bound of every entry.
+    Bound(f64),
+    /// The pair may not be consecutive.
+    Never,
+}
 
 /// A trip's search state: the targets, their headings, and the pair costs planned so far.
 pub(super) struct Costs<'a> {
@@ -32,8 +43,8 @@ pub(super) struct Costs<'a> {
     pub(super) reversible: bool,
     /// The number of level headings (opposite headings are half of it apart when it is even).
     pub(super) level: usize,
-    /// Whether pairs not planned yet count as no path (the local search of a large trip, which
-    /// moves only along its candidate pairs) instead of being planned when first needed.
+    /// Whether pairs not planned yet are left unplanned when first needed (the local search of a
+    /// large trip scores them by their chord and plans those of the moves that could win).
     pub(super) planned_only: AtomicBool,
     pub(super) work: Work<'a>,
 }
@@ -84,9 +95,48 @@ impl<'a> Costs<'a> {
         self.targets.len()
     }
 
-    /// The cost matrix from `i` to `j` (planned now if it was not yet); `None` for a pair that may
-    /// not be consecutive.
+    /// The cost matrix from `i` to `j` (planned now if it was not yet, unless only planned pairs
+    /// count); `None` for a pair that may not be consecutive, or is not planned and only planned
+    /// pairs count.
     pub(super) fn pair(&self, i: usize, j: usize) -> Result<Option<&[f64]>, Stopped> {
+        self.costs_of(i, j, !self.planned_only.load(Ordering::Relaxed))
+    }
+
+    /// The cost of the pair from `i` to `j` for the local search: its matrix when it is planned
+    /// (or may be planned now), otherwise a lower bound of every entry.
+    pub(super) fn edge(&self, i: usize, j: usize) -> Result<Edge<'_>, Stopped> {
+        if !self.valid[i * self.n() + j] {
+            return Ok(Edge::Never);
+        }
+        Ok(match self.pair(i, j)? {
+            Some(costs) => Edge::Costs(costs),
+            None => Edge::Bound(self.chord_bound(i, j)),
+        })
+    }
+
+    /// A lower bound of every cost from `i` to `j`: no path is shorter than its chord, and in a
+    /// wind an air length `L` has `L >= |D| - |w| L / V`.
+    fn chord_bound(&self, i: usize, j: usize) -> f64 {
+        let shrink = self.work.wind.map_or(1.0, |w| w.airspeed() / (w.airspeed() + w.velocity().norm()));
+        (self.targets[j].position - self.targets[i].position).norm() * shrink
+    }
+
+    /// Plans every consecutive pair of `order` (back to its first target when `closed`) that is
+    /// not planned yet, in parallel, whether or not only planned pairs count; returns how many.
+    pub(super) fn plan_order(&self, order: &[usize], closed: bool) -> Result<usize, Stopped> {
+        let n = order.len();
+        let legs = if closed { n } else { n - 1 };
+        let pairs: Vec<(usize, usize)> = (0..legs)
+            .map(|k| (order[k], order[(k + 1) % n]))
+            .filter(|&(i, j)| self.valid[i * self.n() + j] && self.pairs[i * self.n() + j].get().is_none())
+            .collect();
+        pairs.par_iter().try_for_each(|&(i, j)| self.costs_of(i, j, true).map(|_| ()))?;
+        Ok(pairs.len())
+    }
+
+    /// The cost matrix from `i` to `j`: kept, mirrored from the reverse pair when that is kept,
+    /// or planned now when `plan` says so.
+    fn costs_of(&self, i: usize, j: usize, plan: bool) -> Result<Option<&[f64]>, Stopped> {
         let k = i * self.n() + j;
         if !self.valid[k] {
             return Ok(None);
@@ -94,15 +144,15 @@ impl<'a> Costs<'a> {
         if let Some(costs) = self.pairs[k].get() {
             return Ok(Some(costs));
         }
-        if self.planned_only.load(Ordering::Relaxed) {
-            return Ok(None);
-        }
         if self.mirrored(i, j) {
             let h = self.level;
-            let back = self.pair(j, i)?.expect("validity is symmetric");
+            let Some(back) = self.costs_of(j, i, plan)? else { return Ok(None) };
             let opposite = |a: usize| (a + h / 2) % h;
             let costs = (0..h * h).map(|k| back[opposite(k % h) * h + opposite(k / h)]).collect();
             return Ok(Some(self.pairs[k].get_or_init(|| costs)));
+        }
+        if !plan {
+            return Ok(None);
         }
         let (from, to) = (&self.headings[i], &self.headings[j]);
         let mut costs = Vec::with_capacity(from.len() * to.len());
@@ -128,8 +178,8 @@ impl<'a> Costs<'a> {
     /// their reverses).
     pub(super) fn plan_pairs(&self, pairs: &[(usize, usize)]) -> Result<(), Stopped> {
         let (mirrored, planned): (Vec<_>, Vec<_>) = pairs.iter().partition(|&&(i, j)| self.mirrored(i, j));
-        planned.par_iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))?;
-        mirrored.iter().try_for_each(|&(i, j)| self.pair(i, j).map(|_| ()))
+        planned.par_iter().try_for_each(|&(i, j)| self.costs_of(i, j, true).map(|_| ()))?;
+        mirrored.iter().try_for_each(|&(i, j)| self.costs_of(i, j, true).map(|_| ()))
     }
 
     /// The score of visiting `order`: the least total cost over the targets' headings, by dynamic

@@ -14,11 +14,14 @@
 //!    programme per heading of their first target. Up to [`TripOptions::exact_up_to`] targets,
 //!    every order is scored. Beyond, local search from the input order and from a nearest-
 //!    neighbour order: segment moves of 1 to 3 targets (Or-opt, either way round) and segment
-//!    reversals (2-opt), each scored by the full programme, so order and headings move together;
-//!    moves are tried next to each target's nearest neighbours (beyond
-//!    [`TripOptions::full_matrix_up_to`] targets, only along the pairs planned ahead: the near
-//!    neighbours' and the start orders'). Then perturbations (a double
-//!    bridge of the best order, improved again), a fixed number, with a fixed seed.
+//!    reversals (2-opt), tried where one of the pairs they make joins near neighbours, so order
+//!    and headings move together. A move is scored from the order's programmes in both
+//!    directions, in the few pairs it changes rather than the whole order (`search`). Beyond
+//!    [`TripOptions::full_matrix_up_to`] targets, a pair not planned yet is scored by its chord, a
+//!    lower bound of its costs, and planned when a move through it could win. Then
+//!    perturbations (a double bridge of the best order, improved again from the targets near its
+//!    new pairs), a fixed number for the trip's size ([`TripOptions::kick_budget`]), with a fixed
+//!    seed.
 //! 3. **Routes.** The input order and the best orders get the full route search, and the
 //!    shortest route is the trip: so a trip is never longer than the route through its targets in
 //!    input order with the same ends. For small trips, orders are routed best score first while
@@ -31,11 +34,14 @@
 //! order found so far and routes it in the rest; [`Trip::complete`] says whether it ran to its end.
 
 mod costs;
+mod programmes;
+mod search;
 
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use costs::{Costs, MAX_HEADINGS};
+use search::{improve, new_pairs};
 
 use super::{Mission, Route, RouteError, RouteOptions, Waypoint, Work, route};
 use crate::deadline::{Deadline, Stopped};
@@ -77,8 +83,14 @@ pub struct TripOptions {
     /// Up to this many targets every pair's costs are planned ahead of the search, in parallel;
     /// beyond, those of near neighbours (the rest when the search first needs them).
     pub full_matrix_up_to: usize,
-    /// Perturbations of the best order after the first local optimum, per target.
-    pub kicks_per_target: usize,
+    /// Perturbations of the best order after the first local optimum: this many divided by the
+    /// number of targets (a perturbation's local search grows with it), within `min_kicks` and
+    /// `max_kicks`.
+    pub kick_budget: usize,
+    /// See [`TripOptions::kick_budget`].
+    pub min_kicks: usize,
+    /// See [`TripOptions::kick_budget`].
+    pub max_kicks: usize,
     /// The share of the time left to the deadline the order search may take.
     pub search_share: f64,
 }
@@ -95,7 +107,9 @@ impl Default for TripOptions {
             wind_routes: 3,
             neighbours: 10,
             full_matrix_up_to: 30,
-            kicks_per_target: 1,
+            kick_budget: 2000,
+            min_kicks: 20,
+            max_kicks: 80,
             search_share: 0.6,
         }
     }
@@ -173,112 +187,6 @@ impl SplitMix {
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         ((z ^ (z >> 31)) % n as u64) as usize
     }
-}
-
-/// `order` with its segment `a..a + len` moved to position `at` of what is left (reversed if
-/// asked), written into `out`.
-fn moved(order: &[usize], a: usize, len: usize, at: usize, reversed: bool, out: &mut Vec<usize>) {
-    out.clear();
-    let segment = &order[a..a + len];
-    let put = |out: &mut Vec<usize>| {
-        if reversed {
-            out.extend(segment.iter().rev());
-        } else {
-            out.extend_from_slice(segment);
-        }
-    };
-    for (k, &x) in order[..a].iter().chain(&order[a + len..]).enumerate() {
-        if k == at {
-            put(out);
-        }
-        out.push(x);
-    }
-    if at == order.len() - len {
-        put(out);
-    }
-}
-
-/// Local search of `order` within the movable positions: every Or-opt and 2-opt move next to a
-/// near neighbour is tried in turn and taken when it lowers the score, pass after pass until a
-/// pass takes none, or the deadline. A closed order's moves are scored with its first target's
-/// heading held at the one its best programme has (the first target never moves), and the
-/// heading is chosen again after the passes. Returns the order's full score.
-fn improve(
-    costs: &Costs,
-    order: &mut [usize],
-    shape: &TripShape,
-    near: &[Vec<usize>],
-    deadline: &Deadline,
-) -> Result<f64, Stopped> {
-    let closed = shape.roundtrip;
-    let (lo, hi) = movable(order.len(), shape);
-    let is_near = |a: usize, b: usize| near[a].contains(&b) || near[b].contains(&a);
-    let mut candidate = Vec::with_capacity(order.len());
-    for _ in 0..4 {
-        let start = if closed { Some(costs.best_start(order)?) } else { None };
-        let eval = |o: &[usize]| costs.chain(o, closed, start);
-        let mut current = eval(order)?;
-        // Lower by more than rounding; any finite score is better than none (an order with a pair
-        // that may not be consecutive).
-        let better = |score: f64, current: f64| {
-            if current.is_finite() { score < current - 1e-12 * current.abs() } else { score.is_finite() }
-        };
-        let mut moved_any = false;
-        loop {
-            deadline.check()?;
-            let mut improved = false;
-            // 2-opt: reverse order[a..=b] when its new first neighbour is near.
-            for a in lo..hi {
-                for b in a + 1..hi {
-                    if a > 0 && !is_near(order[a - 1], order[b]) {
-                        continue;
-                    }
-                    order[a..=b].reverse();
-                    let score = eval(order)?;
-                    if better(score, current) {
-                        (current, improved) = (score, true);
-                    } else {
-                        order[a..=b].reverse();
-                    }
-                }
-            }
-            // Or-opt: move order[a..a + len] elsewhere in the movable range, either way round.
-            for len in 1..=3 {
-                for a in lo..hi.saturating_sub(len - 1) {
-                    for at in lo..=hi - len {
-                        if at == a {
-                            continue;
-                        }
-                        let before = if at > 0 {
-                            Some(if at < a { order[at - 1] } else { order[at + len - 1] })
-                        } else {
-                            None
-                        };
-                        if before.is_some_and(|x| !is_near(x, order[a]) && !is_near(x, order[a + len - 1])) {
-                            continue;
-                        }
-                        for reversed in [false, true] {
-                            moved(order, a, len, at, reversed, &mut candidate);
-                            let score = eval(&candidate)?;
-                            if better(score, current) {
-                                order.copy_from_slice(&candidate);
-                                (current, improved) = (score, true);
-                                break;
-                            }
-                        }
-                    }
-                }
-            }
-            if !improved {
-                break;
-            }
-            moved_any = true;
-        }
-        if !closed || !moved_any {
-            break;
-        }
-    }
-    costs.score(order, closed)
 }
 
 /// Every order of the movable positions, scored, best first.
@@ -398,12 +306,12 @@ pub fn trip(
         pairs.sort_unstable();
         pairs.dedup();
         costs.plan_pairs(&pairs)?;
-        // Beyond the full matrix, moves go only along the planned pairs.
+        // Beyond the full matrix, the pairs not planned yet are scored by their chord.
         costs.planned_only.store(n > options.full_matrix_up_to, Ordering::Relaxed);
         let mut best: Option<(f64, Vec<usize>)> = None;
         for start in starts {
             let mut order = start;
-            let score = improve(&costs, &mut order, &shape, &near, &search_deadline);
+            let score = improve(&costs, &mut order, &shape, &near, None, &search_deadline);
             let score = match score {
                 Ok(s) => s,
                 Err(stopped) => {
@@ -423,7 +331,9 @@ pub fn trip(
         let (mut best_score, mut best_order) = best.expect("two starts");
         let (lo, hi) = movable(n, &shape);
         let mut rng = SplitMix(0x7269_7073);
-        for _ in 0..options.kicks_per_target * n {
+        let kicks =
+            (options.kick_budget / n).clamp(options.min_kicks, options.max_kicks.max(options.min_kicks));
+        for _ in 0..kicks {
             if hi - lo < 8 {
                 break;
             }
@@ -442,7 +352,8 @@ pub fn trip(
             order.extend_from_slice(&best_order[q..r]);
             order.extend_from_slice(&best_order[p..q]);
             order.extend_from_slice(&best_order[r..]);
-            match improve(&costs, &mut order, &shape, &near, &search_deadline) {
+            let touched = new_pairs(&best_order, &order, shape.roundtrip);
+            match improve(&costs, &mut order, &shape, &near, Some(&touched), &search_deadline) {
                 Ok(score) if score < best_score => (best_score, best_order) = (score, order),
                 Ok(_) => {}
                 Err(stopped) => {
