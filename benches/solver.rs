@@ -11,8 +11,8 @@
 //! - `table/30`: a 30-pose table (870 plans) on rayon's global pool (every core);
 //! - `route/20_free`: a 20-waypoint route whose 18 intermediate directions are free;
 //! - `table/30_wind`: the same 30-pose table in a wind of 0.3 times the airspeed;
-//! - `trip/20`, `trip/50`: roundtrips through 20 and 50 targets with free directions, uniform in a
-//!   square at 0.1 targets per `r_v^2`.
+//! - `trip/20`, `trip/50`, `trip/100`: roundtrips through 20, 50 and 100 targets with free
+//!   directions, uniform in a square at 0.1 targets per `r_v^2`.
 //!
 //! The mission benches print their plan counts once, so that BENCHMARKS.md can state each as a
 //! ratio to `plan/reference_mean` x its plan count from the same run.
@@ -124,7 +124,7 @@ fn mission_benches(c: &mut Criterion) {
     let roundtrip = TripShape { roundtrip: true, start_first: true, end_last: false };
     let mut group = c.benchmark_group("trip");
     group.sample_size(10);
-    for n in [20, 50] {
+    for n in [20, 50, 100] {
         let targets = trip_targets(&vehicle, n);
         let options = TripOptions::default();
         group.bench_function(n.to_string(), |b| {

@@ -123,14 +123,28 @@ fn angles(d: &Unit<Vector3<f64>>) -> (f64, f64) {
 }
 
 /// The candidate directions of waypoint `i`: its given direction, or `azimuths` level ones and
-/// the chord through its neighbours.
-fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<Vector3<f64>>> {
+/// the chord through its neighbours; with a `hint`, only the level ones within one spacing of the
+/// hint's azimuth, and the chord.
+fn candidates(
+    mission: &Mission,
+    i: usize,
+    options: &RouteOptions,
+    hint: Option<Unit<Vector3<f64>>>,
+) -> Vec<Unit<Vector3<f64>>> {
     let waypoints = mission.waypoints();
     if let Some(d) = waypoints[i].direction {
         return vec![d];
     }
     let k = options.azimuths.max(1);
-    let mut out: Vec<_> = (0..k).map(|j| direction(TAU * j as f64 / k as f64, 0.0)).collect();
+    let spacing = TAU / k as f64;
+    let near_hint = |j: usize| {
+        hint.is_none_or(|h| {
+            let apart = (TAU * j as f64 / k as f64 - angles(&h).0).rem_euclid(TAU);
+            apart.min(TAU - apart) <= spacing * (1.0 + 1e-9)
+        })
+    };
+    let mut out: Vec<_> =
+        (0..k).filter(|&j| near_hint(j)).map(|j| direction(TAU * j as f64 / k as f64, 0.0)).collect();
     let last = waypoints.len() - 1;
     // A closed tour's ends are one waypoint, between the second and the last but one.
     let (before, after) = match (mission.is_closed(), i) {
@@ -155,8 +169,23 @@ fn candidates(mission: &Mission, i: usize, options: &RouteOptions) -> Vec<Unit<V
 /// [`RouteError::NoPath`] naming the first leg that no assignment of candidates can fly;
 /// [`RouteError::Stopped`] when `deadline` passes.
 pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> Result<Route, RouteError> {
+    route_near(mission, options, None, deadline)
+}
+
+/// [`route`], with each free waypoint's layered graph narrowed to the level directions within one
+/// spacing of its `hints` entry (a direction found by a coarser search, as a trip's order search
+/// gives), and the chord through its neighbours.
+///
+/// # Errors
+/// As [`route`].
+pub(crate) fn route_near(
+    mission: &Mission,
+    options: &RouteOptions,
+    hints: Option<&[Unit<Vector3<f64>>]>,
+    deadline: &Deadline,
+) -> Result<Route, RouteError> {
     let work = Work::new(deadline, mission.limits(), mission.wind());
-    let mut directions = layered_search(mission, options, &work)?;
+    let mut directions = layered_search(mission, options, hints, &work)?;
     if options.refine {
         refine(mission, options, &work, &mut directions)?;
     }
@@ -181,10 +210,11 @@ pub fn route(mission: &Mission, options: &RouteOptions, deadline: &Deadline) -> 
 fn layered_search(
     mission: &Mission,
     options: &RouteOptions,
+    hints: Option<&[Unit<Vector3<f64>>]>,
     work: &Work,
 ) -> Result<Vec<Unit<Vector3<f64>>>, RouteError> {
     let n = mission.waypoints().len();
-    let mut layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options)).collect();
+    let mut layers: Vec<_> = (0..n).map(|i| candidates(mission, i, options, hints.map(|h| h[i]))).collect();
     if mission.is_closed() {
         layers[n - 1] = layers[0].clone();
     }

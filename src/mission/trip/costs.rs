@@ -240,6 +240,53 @@ impl<'a> Costs<'a> {
         })
     }
 
+    /// The headings (indices into each target's) of `order`'s best programme, one per target of
+    /// the order: for a `closed` order the programme from its first target's best heading back to
+    /// it. `None` when the order has no finite score.
+    pub(super) fn best_headings(&self, order: &[usize], closed: bool) -> Result<Option<Vec<usize>>, Stopped> {
+        let n = order.len();
+        let start = if closed { Some(self.best_start(order)?) } else { None };
+        let width = |k: usize| self.headings[order[k % n]].len();
+        let mut best = [f64::INFINITY; MAX_HEADINGS];
+        match start {
+            Some(h) => best[h] = 0.0,
+            None => best[..width(0)].fill(0.0),
+        }
+        // back[k][b]: the heading of order[k] on the best way to heading b of the next target.
+        let legs = if closed { n } else { n - 1 };
+        let mut back = Vec::with_capacity(legs);
+        for k in 0..legs {
+            let Some(costs) = self.pair(order[k], order[(k + 1) % n])? else { return Ok(None) };
+            let (from, to) = (width(k), width(k + 1));
+            let mut next = [f64::INFINITY; MAX_HEADINGS];
+            let mut arg = [0; MAX_HEADINGS];
+            for a in 0..from {
+                for b in 0..to {
+                    let total = best[a] + costs[a * to + b];
+                    if total < next[b] {
+                        (next[b], arg[b]) = (total, a);
+                    }
+                }
+            }
+            back.push(arg);
+            best = next;
+        }
+        let mut h = match start {
+            Some(h) => h,
+            None => (0..width(n - 1)).min_by(|&a, &b| best[a].total_cmp(&best[b])).expect("a heading"),
+        };
+        if !best[h].is_finite() {
+            return Ok(None);
+        }
+        let mut out = vec![0; n];
+        for k in (0..legs).rev() {
+            out[(k + 1) % n] = h;
+            h = back[k][h];
+        }
+        out[0] = h;
+        Ok(Some(out))
+    }
+
     /// Each target's nearest other targets that may follow it, by distance.
     pub(super) fn nearest(&self, count: usize) -> Vec<Vec<usize>> {
         let n = self.n();

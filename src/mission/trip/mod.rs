@@ -28,7 +28,8 @@
 //!    their score is within [`TripOptions::exact_margin`] of the best route so far (a route is
 //!    never longer than its order's score, and the refinement gains less than that margin on the
 //!    missions measured), at most [`TripOptions::exact_routes`] ([`TripOptions::wind_routes`] in
-//!    a wind); for larger trips the best order found is routed.
+//!    a wind); for larger trips the best order found is routed, its layered graph narrowed to the
+//!    level directions next to the headings the order search chose.
 //!
 //! The search stops at a share of the deadline ([`TripOptions::search_share`]) with the best
 //! order found so far and routes it in the rest; [`Trip::complete`] says whether it ran to its end.
@@ -43,7 +44,8 @@ use std::time::Instant;
 use costs::{Costs, MAX_HEADINGS};
 use search::{improve, new_pairs};
 
-use super::{Mission, Route, RouteError, RouteOptions, Waypoint, Work, route};
+use super::route::route_near;
+use super::{Mission, Route, RouteError, RouteOptions, Waypoint, Work};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{FlightLimits, Vehicle, Wind};
 
@@ -392,7 +394,20 @@ pub fn trip(
         let Some(mission) = mission_of(targets, &order, vehicle, limits, wind, shape.roundtrip) else {
             continue;
         };
-        match route(&mission, &RouteOptions::default(), deadline) {
+        // A large trip's order is routed with its layered graph narrowed to the order search's
+        // headings (the input order, and every order of a small trip, gets the full search).
+        let hints = if small || input {
+            None
+        } else {
+            costs.best_headings(&order, shape.roundtrip).ok().flatten().map(|h| {
+                let mut d: Vec<_> = order.iter().zip(&h).map(|(&t, &k)| costs.headings[t][k]).collect();
+                if shape.roundtrip {
+                    d.push(d[0]);
+                }
+                d
+            })
+        };
+        match route_near(&mission, &RouteOptions::default(), hints.as_deref(), deadline) {
             Ok(r) => {
                 plans += r.plans;
                 if best.as_ref().is_none_or(|b| r.length < b.0.length) {
