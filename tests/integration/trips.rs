@@ -221,6 +221,37 @@ async fn a_small_trip_is_the_best_route_over_every_order() {
     }
 }
 
+/// Seven targets, the most every order of which is scored: a roundtrip (720 orders from target 0)
+/// and an open trip from the first target to the last (120), each equal to the best route over
+/// every order.
+#[tokio::test]
+async fn a_seven_target_trip_is_the_best_route_over_every_order() {
+    let mut rng = Rng(0x7227);
+    for (roundtrip, start, end) in [(true, "first", "any"), (false, "first", "last")] {
+        let vehicle = rng.vehicle();
+        let targets = targets(&mut rng, &vehicle, 7, |_| false);
+        let body = json!({"targets": targets_json(&targets), "vehicle": vehicle_json(&vehicle),
+            "roundtrip": roundtrip, "start": start, "end": end});
+        let reply = post("/v1/trip", &body).await;
+        let what = format!("7-target trip (roundtrip {roundtrip}, start {start}, end {end})");
+        assert_eq!(reply.status, 200, "{what}: {}", reply.text);
+        let trip = reply.json();
+        let order = check_shape(&what, &trip, &targets, roundtrip, start, end);
+        let all = orders(7, roundtrip, start, end);
+        let (best_order, best) = all
+            .iter()
+            .filter_map(|o| route_length(&targets, o, vehicle, None, roundtrip).map(|l| (o.clone(), l)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        let length = trip["length"].as_f64().unwrap();
+        assert!(
+            (length - best).abs() <= 1e-9 * best,
+            "{what}: {length} m in order {order:?}, the best of {} orders is {best} m in order {best_order:?}",
+            all.len()
+        );
+    }
+}
+
 #[tokio::test]
 async fn a_wind_trip_is_never_slower_than_the_route_in_its_own_order_through_the_wind() {
     let mut rng = Rng(0x7221);
