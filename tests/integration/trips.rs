@@ -191,6 +191,34 @@ async fn a_trip_is_never_longer_than_the_route_in_the_requests_order_with_the_sa
     assert!(shorter >= compared / 2, "the search should improve on most random orders, did on {shorter}");
 }
 
+/// Asks for the trip through `targets` with these ends, and checks it against the best route over
+/// every order the shape allows, which this file enumerates and routes itself (1e-9 relative).
+async fn check_best_over_every_order(
+    what: &str,
+    targets: &[Waypoint],
+    vehicle: Vehicle,
+    (roundtrip, start, end): (bool, &str, &str),
+) {
+    let body = json!({"targets": targets_json(targets), "vehicle": vehicle_json(&vehicle),
+        "roundtrip": roundtrip, "start": start, "end": end});
+    let reply = post("/v1/trip", &body).await;
+    assert_eq!(reply.status, 200, "{what}: {}", reply.text);
+    let trip = reply.json();
+    let order = check_shape(what, &trip, targets, roundtrip, start, end);
+    let all = orders(targets.len(), roundtrip, start, end);
+    let (best_order, best) = all
+        .iter()
+        .filter_map(|o| route_length(targets, o, vehicle, None, roundtrip).map(|l| (o.clone(), l)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let length = trip["length"].as_f64().unwrap();
+    assert!(
+        (length - best).abs() <= 1e-9 * best,
+        "{what}: {length} m in order {order:?}, the best of {} orders is {best} m in order {best_order:?}",
+        all.len()
+    );
+}
+
 #[tokio::test]
 async fn a_small_trip_is_the_best_route_over_every_order() {
     let mut rng = Rng(0x7220);
@@ -199,25 +227,8 @@ async fn a_small_trip_is_the_best_route_over_every_order() {
         let n = [4, 5, 6, 5][m % 4];
         let targets = targets(&mut rng, &vehicle, n, |i| m % 3 == 1 && i == 1);
         let (roundtrip, start, end) = shape(m);
-        let body = json!({"targets": targets_json(&targets), "vehicle": vehicle_json(&vehicle),
-            "roundtrip": roundtrip, "start": start, "end": end});
-        let reply = post("/v1/trip", &body).await;
-        assert_eq!(reply.status, 200, "trip {m}: {}", reply.text);
-        let trip = reply.json();
         let what = format!("trip {m} (n {n}, roundtrip {roundtrip}, start {start}, end {end})");
-        let order = check_shape(&what, &trip, &targets, roundtrip, start, end);
-        let all = orders(n, roundtrip, start, end);
-        let (best_order, best) = all
-            .iter()
-            .filter_map(|o| route_length(&targets, o, vehicle, None, roundtrip).map(|l| (o.clone(), l)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        let length = trip["length"].as_f64().unwrap();
-        assert!(
-            (length - best).abs() <= 1e-9 * best,
-            "{what}: {length} m in order {order:?}, the best of {} orders is {best} m in order {best_order:?}",
-            all.len()
-        );
+        check_best_over_every_order(&what, &targets, vehicle, shape(m)).await;
     }
 }
 
@@ -230,25 +241,8 @@ async fn a_seven_target_trip_is_the_best_route_over_every_order() {
     for (roundtrip, start, end) in [(true, "first", "any"), (false, "first", "last")] {
         let vehicle = rng.vehicle();
         let targets = targets(&mut rng, &vehicle, 7, |_| false);
-        let body = json!({"targets": targets_json(&targets), "vehicle": vehicle_json(&vehicle),
-            "roundtrip": roundtrip, "start": start, "end": end});
-        let reply = post("/v1/trip", &body).await;
         let what = format!("7-target trip (roundtrip {roundtrip}, start {start}, end {end})");
-        assert_eq!(reply.status, 200, "{what}: {}", reply.text);
-        let trip = reply.json();
-        let order = check_shape(&what, &trip, &targets, roundtrip, start, end);
-        let all = orders(7, roundtrip, start, end);
-        let (best_order, best) = all
-            .iter()
-            .filter_map(|o| route_length(&targets, o, vehicle, None, roundtrip).map(|l| (o.clone(), l)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        let length = trip["length"].as_f64().unwrap();
-        assert!(
-            (length - best).abs() <= 1e-9 * best,
-            "{what}: {length} m in order {order:?}, the best of {} orders is {best} m in order {best_order:?}",
-            all.len()
-        );
+        check_best_over_every_order(&what, &targets, vehicle, (roundtrip, start, end)).await;
     }
 }
 
