@@ -12,6 +12,7 @@ target 0 and end anywhere.
 
     python3 -m pip install elkai
     python3 scripts/trip_quality.py target/release/csc3d [--sizes 20 50] [--seeds 10] [--references FILE]
+    python3 scripts/trip_quality.py target/release/csc3d --timing 5 [--sizes 20 50 100] [--seeds 5]
 
 `--references FILE` keeps the re-scored LKH lengths in a JSON file, read before the run and
 written after each instance: LKH and its 16n x 16n table take most of a run, and the reference
@@ -19,6 +20,11 @@ changes only with the solver, so a change to the trip search alone can be measur
 
 Starts its own server (with the table cap raised), prints one line per instance and a table of
 mean and worst ratios (trip length / LKH's re-scored length) per size and kind.
+
+`--timing K` measures speed instead (no LKH, standard library only): each closed instance at
+density 0.1 is posted K times, and each request's server-side duration is read from the
+service's own /metrics (the change in `csc3d_http_request_duration_seconds_sum` of `/v1/trip`);
+it prints each instance's median and, per size, the median of those.
 """
 
 import argparse
@@ -31,8 +37,6 @@ import subprocess
 import time
 import urllib.error
 import urllib.request
-
-import elkai
 
 VEHICLE = {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
 R_V = 15.0**2 / (9.81 * (1.2002 - 1.0))
@@ -64,6 +68,7 @@ def heading(k):
 
 def lkh_reference(base, targets, closed):
     """LKH's order and headings on the 16-heading GTSP, re-scored with /v1/route; its length."""
+    import elkai  # only here: --timing runs without it
     n = len(targets)
     poses = [{"position": p, "direction": heading(k)} for p in targets for k in range(HEADINGS)]
     lengths = post(base, "/v1/table", {"poses": poses, "vehicle": VEHICLE})["lengths"]
@@ -112,6 +117,33 @@ def lkh_reference(base, targets, closed):
     return route["length"]
 
 
+def trip_seconds_sum(base):
+    """The server's total time on /v1/trip requests so far, from /metrics."""
+    with urllib.request.urlopen(base + "/metrics", timeout=10) as response:
+        for line in response.read().decode().splitlines():
+            name, _, value = line.rpartition(" ")
+            if name == 'csc3d_http_request_duration_seconds_sum{route="/v1/trip"}':
+                return float(value)
+    return 0.0
+
+
+def timing(base, sizes, seeds, repeats):
+    """Server-side medians of `repeats` requests of each closed instance at density 0.1."""
+    print("| n | instance medians, s | median, s |\n|---|---|---|")
+    for n in sizes:
+        medians = []
+        for seed in range(seeds):
+            body = {"targets": [{"position": p} for p in instance(n, 0.1, seed)], "vehicle": VEHICLE}
+            durations = []
+            for _ in range(repeats):
+                before = trip_seconds_sum(base)
+                post(base, "/v1/trip", body)
+                durations.append(trip_seconds_sum(base) - before)
+            medians.append(statistics.median(durations))
+        listed = " ".join(f"{m:.3f}" for m in medians)
+        print(f"| {n} | {listed} | {statistics.median(medians):.3f} |", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("binary")
@@ -119,6 +151,7 @@ def main():
     parser.add_argument("--densities", type=float, nargs="+", default=[0.05, 0.1, 0.2])
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--references", help="a JSON file of LKH lengths kept between runs")
+    parser.add_argument("--timing", type=int, metavar="K", help="time each instance K times instead")
     args = parser.parse_args()
     references = {}
     if args.references:
@@ -141,6 +174,9 @@ def main():
                 break
             except OSError:
                 time.sleep(0.1)
+        if args.timing:
+            timing(base, args.sizes, args.seeds, args.timing)
+            return
         ratios = {}
         failures = []
         for n in args.sizes:

@@ -231,8 +231,16 @@ pub fn method_label(method: &axum::http::Method) -> &'static str {
 /// pages each under one label), or `unmatched`, so the set is closed. The service's routes have
 /// no parameters, so the path names its route as the router's match would.
 pub fn route_label(path: &str) -> &'static str {
-    const ROUTES: [&str; 7] =
-        ["/v1/plan", "/v1/route", "/v1/table", "/healthz", "/readyz", "/metrics", "/openapi.json"];
+    const ROUTES: [&str; 8] = [
+        "/v1/plan",
+        "/v1/route",
+        "/v1/table",
+        "/v1/trip",
+        "/healthz",
+        "/readyz",
+        "/metrics",
+        "/openapi.json",
+    ];
     let under =
         |prefix: &str| path.strip_prefix(prefix).is_some_and(|rest| rest.is_empty() || rest.starts_with('/'));
     if under("/viewer") {

@@ -55,6 +55,16 @@ async fn metrics_count_requests_by_route_and_status_plans_and_problems() {
     assert!(!text.contains("FROBNICATE"), "invented methods never become labels");
 }
 
+#[test]
+fn every_documented_path_is_its_own_metrics_label() {
+    let doc = csc3d::api::openapi();
+    let paths: Vec<&String> = doc.paths.paths.keys().collect();
+    assert!(paths.len() >= 7, "documented paths: {paths:?}");
+    for path in paths.into_iter().chain([&"/openapi.json".to_owned()]) {
+        assert_eq!(csc3d::api::metrics::route_label(path), path, "the metrics label of {path}");
+    }
+}
+
 #[tokio::test]
 async fn an_unknown_key_of_a_megabyte_is_a_small_422() {
     let mut body = figure4();

@@ -5,7 +5,7 @@
 //! [`route`] of the chosen order, so every leg is a verified plan and the free directions are
 //! chosen and refined as a route's are. The search, in three stages:
 //! 1. **Headings and pair costs.** Each free target gets level headings at `K` azimuths (16 for
-//!    small trips, 8 for larger ones and in a wind; a given direction is its target's only
+//!    small trips, 4 for larger ones, 8 in a wind; a given direction is its target's only
 //!    heading). The cost of a pair of targets is the `K x K` matrix of optimal lengths (in a wind,
 //!    air lengths, so times) between their headings, planned when first needed and kept. Targets
 //!    within `4 r_v` of each other are never consecutive.
@@ -20,8 +20,8 @@
 //!    [`TripOptions::full_matrix_up_to`] targets, a pair not planned yet is scored by its chord, a
 //!    lower bound of its costs, and planned when a move through it could win. Then
 //!    perturbations (a double bridge of the best order, improved again from the targets near its
-//!    new pairs), a fixed number for the trip's size ([`TripOptions::kick_budget`]), with a fixed
-//!    seed.
+//!    new pairs), a fixed number for the trip's size ([`TripOptions::kick_budget`]), with fixed
+//!    seeds: up to the full matrix in two chains side by side, one from each start's optimum.
 //! 3. **Routes.** The input order and the best orders get the full route search, and the
 //!    shortest route is the trip: so a trip is never longer than the route through its targets in
 //!    input order with the same ends. For small trips, orders are routed best score first while
@@ -29,7 +29,9 @@
 //!    never longer than its order's score, and the refinement gains less than that margin on the
 //!    missions measured), at most [`TripOptions::exact_routes`] ([`TripOptions::wind_routes`] in
 //!    a wind); for larger trips the best order found is routed, its layered graph narrowed to the
-//!    level directions next to the headings the order search chose.
+//!    level directions next to the headings the order search chose and its refinement to
+//!    [`TripOptions::route_sweeps`] sweeps (the later sweeps of a route gain little: at most
+//!    8e-6 of the length over 60 trips of 20 targets).
 //!
 //! The search stops at a share of the deadline ([`TripOptions::search_share`]) with the best
 //! order found so far and routes it in the rest; [`Trip::complete`] says whether it ran to its end.
@@ -66,6 +68,9 @@ pub struct TripShape {
 pub struct TripOptions {
     /// Level headings per free target in the order search, beyond `exact_up_to` targets.
     pub headings: usize,
+    /// Refinement sweeps of a large trip's route (its layered graph narrowed to the order
+    /// search's headings); small trips and the request's own order get the route's default.
+    pub route_sweeps: usize,
     /// Level headings per free target up to `exact_up_to` targets.
     pub small_headings: usize,
     /// Up to this many targets every order is scored.
@@ -100,7 +105,8 @@ pub struct TripOptions {
 impl Default for TripOptions {
     fn default() -> Self {
         Self {
-            headings: 8,
+            headings: 4,
+            route_sweeps: 1,
             small_headings: 16,
             exact_up_to: 7,
             exact_margin: 0.07,
@@ -189,6 +195,58 @@ impl SplitMix {
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         ((z ^ (z >> 31)) % n as u64) as usize
     }
+}
+
+/// The perturbation chains' seeds.
+const SEEDS: [u64; 2] = [0x7269_7073, 0x6b69_636b];
+
+/// The best of scored orders (the first of equal ones).
+fn best_of(orders: Vec<(f64, Vec<usize>)>) -> Option<(f64, Vec<usize>)> {
+    orders.into_iter().reduce(|best, o| if o.0 < best.0 { o } else { best })
+}
+
+/// `kicks` perturbations of the best order so far, from `(score, order)`, a local optimum: each a
+/// double bridge (the movable part cut in four, its middle two swapped) improved again from the
+/// targets near its new pairs, and kept when it beats the best. Returns the best order, and
+/// whether the deadline stopped the chain.
+fn perturb(
+    costs: &Costs,
+    (score, order): (f64, Vec<usize>),
+    kicks: usize,
+    seed: u64,
+    shape: &TripShape,
+    near: &[Vec<usize>],
+    deadline: &Deadline,
+) -> ((f64, Vec<usize>), Result<(), Stopped>) {
+    let (mut best_score, mut best_order) = (score, order);
+    let (lo, hi) = movable(best_order.len(), shape);
+    let mut rng = SplitMix(seed);
+    for _ in 0..kicks {
+        if hi - lo < 8 {
+            break;
+        }
+        let mut cuts = [
+            lo + 1 + rng.below(hi - lo - 1),
+            lo + 1 + rng.below(hi - lo - 1),
+            lo + 1 + rng.below(hi - lo - 1),
+        ];
+        cuts.sort_unstable();
+        let [p, q, r] = cuts;
+        if p == q || q == r {
+            continue;
+        }
+        let mut order: Vec<usize> = best_order[..p].to_vec();
+        order.extend_from_slice(&best_order[q..r]);
+        order.extend_from_slice(&best_order[p..q]);
+        order.extend_from_slice(&best_order[r..]);
+        let touched = new_pairs(&best_order, &order, shape.roundtrip);
+        match improve(costs, &mut order, shape, near, Some(&touched), deadline) {
+            Ok(score) if score < best_score => (best_score, best_order) = (score, order),
+            Ok(_) => {}
+            Err(stopped) => return ((best_score, best_order), Err(stopped)),
+        }
+    }
+    ((best_score, best_order), Ok(()))
 }
 
 /// Every order of the movable positions, scored, best first.
@@ -310,62 +368,42 @@ pub fn trip(
         costs.plan_pairs(&pairs)?;
         // Beyond the full matrix, the pairs not planned yet are scored by their chord.
         costs.planned_only.store(n > options.full_matrix_up_to, Ordering::Relaxed);
-        let mut best: Option<(f64, Vec<usize>)> = None;
+        // Each start's local optimum.
+        let mut optima: Vec<(f64, Vec<usize>)> = Vec::with_capacity(starts.len());
         for start in starts {
             let mut order = start;
-            let score = improve(&costs, &mut order, &shape, &near, None, &search_deadline);
-            let score = match score {
-                Ok(s) => s,
-                Err(stopped) => {
-                    // Keep what the search has: the order as it stands is at least as good.
-                    let s = costs.score(&order, shape.roundtrip).unwrap_or(f64::INFINITY);
-                    if best.as_ref().is_none_or(|b| s < b.0) {
-                        best = Some((s, order));
-                    }
-                    chosen.extend(best);
-                    return Err(stopped);
-                }
-            };
-            if best.as_ref().is_none_or(|b| score < b.0) {
-                best = Some((score, order));
+            let improved = improve(&costs, &mut order, &shape, &near, None, &search_deadline);
+            // When stopped, the order as it stands is at least as good as the start.
+            let score = improved.as_ref().copied().or_else(|_| costs.score(&order, shape.roundtrip));
+            optima.push((score.unwrap_or(f64::INFINITY), order));
+            if let Err(stopped) = improved {
+                chosen.extend(best_of(optima));
+                return Err(stopped);
             }
         }
-        let (mut best_score, mut best_order) = best.expect("two starts");
-        let (lo, hi) = movable(n, &shape);
-        let mut rng = SplitMix(0x7269_7073);
+        // The perturbations. When every pair is planned ahead, the chains change nothing they
+        // share: two run side by side, one from each start's optimum, half of the perturbations
+        // each. Beyond, a chain plans pairs that another would then see, and what it saw would
+        // depend on timing: one chain, from the better optimum, so that a trip is the same for
+        // the same request.
         let kicks =
             (options.kick_budget / n).clamp(options.min_kicks, options.max_kicks.max(options.min_kicks));
-        for _ in 0..kicks {
-            if hi - lo < 8 {
-                break;
-            }
-            // A double bridge: cut the movable part in four and swap the middle two.
-            let mut cuts = [
-                lo + 1 + rng.below(hi - lo - 1),
-                lo + 1 + rng.below(hi - lo - 1),
-                lo + 1 + rng.below(hi - lo - 1),
-            ];
-            cuts.sort_unstable();
-            let [p, q, r] = cuts;
-            if p == q || q == r {
-                continue;
-            }
-            let mut order: Vec<usize> = best_order[..p].to_vec();
-            order.extend_from_slice(&best_order[q..r]);
-            order.extend_from_slice(&best_order[p..q]);
-            order.extend_from_slice(&best_order[r..]);
-            let touched = new_pairs(&best_order, &order, shape.roundtrip);
-            match improve(&costs, &mut order, &shape, &near, Some(&touched), &search_deadline) {
-                Ok(score) if score < best_score => (best_score, best_order) = (score, order),
-                Ok(_) => {}
-                Err(stopped) => {
-                    chosen.push((best_score, best_order));
-                    return Err(stopped);
-                }
-            }
-        }
-        chosen.push((best_score, best_order));
-        Ok(())
+        let parallel = n <= options.full_matrix_up_to;
+        let per_chain = if parallel { kicks.div_ceil(2) } else { kicks };
+        let chain = |seed: u64, (score, order): (f64, Vec<usize>)| {
+            perturb(&costs, (score, order), per_chain, seed, &shape, &near, &search_deadline)
+        };
+        let (found, stopped) = if parallel {
+            let mut optima = optima.into_iter();
+            let (first, second) = (optima.next().expect("two starts"), optima.next().expect("two starts"));
+            let (first, second) = rayon::join(|| chain(SEEDS[0], first), || chain(SEEDS[1], second));
+            (best_of(vec![first.0, second.0]), first.1.and(second.1))
+        } else {
+            let (found, stopped) = chain(SEEDS[0], best_of(optima).expect("two starts"));
+            (Some(found), stopped)
+        };
+        chosen.extend(found);
+        stopped
     })();
     if searched.is_err() {
         complete = false;
@@ -395,7 +433,8 @@ pub fn trip(
             continue;
         };
         // A large trip's order is routed with its layered graph narrowed to the order search's
-        // headings (the input order, and every order of a small trip, gets the full search).
+        // headings and fewer refinement sweeps (the input order, and every order of a small trip,
+        // gets the full route search).
         let hints = if small || input {
             None
         } else {
@@ -407,7 +446,9 @@ pub fn trip(
                 d
             })
         };
-        match route_near(&mission, &RouteOptions::default(), hints.as_deref(), deadline) {
+        let sweeps = if hints.is_some() { options.route_sweeps } else { RouteOptions::default().max_sweeps };
+        let route_options = RouteOptions { max_sweeps: sweeps, ..RouteOptions::default() };
+        match route_near(&mission, &route_options, hints.as_deref(), deadline) {
             Ok(r) => {
                 plans += r.plans;
                 if best.as_ref().is_none_or(|b| r.length < b.0.length) {
