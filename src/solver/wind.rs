@@ -34,7 +34,11 @@
 //!    or the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
 //!    edge is bisected along the carried branch ([`EDGE_STEPS`] steps) for a `T` with `F <= 0`,
 //!    refined and confirmed as above; where there is none, the full plan at the last `T` before
-//!    the edge must have that root as its type's shortest;
+//!    the edge must have that root as its type's shortest. Where the type appears between two
+//!    scanned `T` already past its zero (absent at the first, `F <= 0` at the second), `F` may be
+//!    positive just after it appears: the edge is bisected along the second `T`'s root carried
+//!    back, for a `T` with `F > 0`, and the zero between refined and confirmed as above (in the
+//!    scan of full plans at every `T` as well);
 //! 4. a converged bracket whose `|F|` is still above [`JUMP_TOLERANCE`] `V T` straddles a jump of
 //!    `L` (a root that appears, disappears or changes branch), not a zero: the scan goes on past it.
 //!
@@ -50,9 +54,9 @@
 //! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
 //! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
 //! of `F` between scanned `T` exists. What it does not: a zero between two scanned `T` where `F`
-//! is positive at both (it touched zero and rose again within one step), one closer than `2^-24`
-//! of a step to where the type vanishes, or one of a root that appeared and vanished again
-//! between two full plans.
+//! is positive at both (it touched zero and rose again within one step, or its branch gave way to
+//! a longer root of the type), one closer than `2^-24` of a step to where the type vanishes or
+//! appears, or one of a root that appeared and vanished again between two full plans.
 
 use nalgebra::Vector3;
 
@@ -246,6 +250,8 @@ impl Search<'_> {
         let (mut roots_at, mut earlier_at) = (0.0, 0.0);
         // Whether the last scanned `T` was a full plan's, and how many `T` since the last one.
         let (mut last_full, mut since_full) = (true, 0);
+        // The scanned `T` before this one.
+        let mut t_before: Option<f64> = None;
         // The scan stops when each type has its first zero: a type's zero depends only on the
         // scan up to it, so the later `T` are not planned.
         for t in self.times() {
@@ -337,6 +343,14 @@ impl Search<'_> {
                             self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?
                         }
                     }
+                    // The type appears (or the virtual goal leaves 4 r_v) already past its zero
+                    // at `t`: F may be positive just after the edge, so look there, along the
+                    // branch of the root at `t` carried back (a zero found must be the type's
+                    // shortest root there, by a full plan; where none is, the scan goes on).
+                    (None, Some((fb, rb))) if fb <= 0.0 => match t_before {
+                        Some(ta) => self.after_appearing(kind, ta, (t, fb, rb))?,
+                        None => None,
+                    },
                     // The type vanishes (or the virtual goal comes within 4 r_v) after a positive
                     // F: F may reach zero just before, so look there.
                     (Some(a), None) if a.1 > 0.0 => {
@@ -358,6 +372,7 @@ impl Search<'_> {
                 previous[k] = value.map(|(fv, r)| (t, fv, r));
             }
             last_full = full;
+            t_before = Some(t);
         }
         Ok(Some(found))
     }
@@ -379,6 +394,30 @@ impl Search<'_> {
                 }
                 Some(p) => (ta, fa) = (t, p.length - self.v * t),
                 None => tb = t,
+            }
+        }
+        Ok(None)
+    }
+
+    /// A zero of `F` of `kind` between `ta`, where the type does not exist, and `b` (`F <= 0`,
+    /// with its root): the edge where `b`'s branch appears is bisected along it, carried back (at
+    /// most [`EDGE_STEPS`] carried roots), and the first `T` found with `F > 0` brackets a zero
+    /// with the last one with `F <= 0`, refined and confirmed as [`Search::refine_carried`] does.
+    fn after_appearing(
+        &mut self,
+        kind: CscType,
+        mut ta: f64,
+        (mut tb, mut fb, mut rb): (f64, f64, Carried),
+    ) -> Result<Option<(f64, CscPath)>, Stopped> {
+        let v = self.v;
+        for _ in 0..EDGE_STEPS {
+            let t = 0.5 * (ta + tb);
+            match self.carry(t, &rb, &rb, kind) {
+                Some(r) if r.length - v * t > 0.0 => {
+                    return self.refine_carried(kind, (t, r.length - v * t, r), (tb, fb, rb));
+                }
+                Some(r) => (tb, fb, rb) = (t, r.length - v * t, r),
+                None => ta = t,
             }
         }
         Ok(None)
