@@ -38,7 +38,11 @@
 //!    scanned `T` already past its zero (absent at the first, `F <= 0` at the second), `F` may be
 //!    positive just after it appears: the edge is bisected along the second `T`'s root carried
 //!    back, for a `T` with `F > 0`, and the zero between refined and confirmed as above (in the
-//!    scan of full plans at every `T` as well);
+//!    scan of full plans at every `T` as well). Where `F` is positive at both but the type's
+//!    shortest root may have changed branch between them (the carried branch of the first did
+//!    not reach the second, or `F` rose at a full plan, which along a branch it seldom does: `L`
+//!    changes at about the virtual goal's speed `|w| < V`), the first one's branch may have
+//!    reached zero before it ended: its edge is bisected as where a type vanishes;
 //! 4. a converged bracket whose `|F|` is still above [`JUMP_TOLERANCE`] `V T` straddles a jump of
 //!    `L` (a root that appears, disappears or changes branch), not a zero: the scan goes on past it.
 //!
@@ -54,9 +58,9 @@
 //! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
 //! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
 //! of `F` between scanned `T` exists. What it does not: a zero between two scanned `T` where `F`
-//! is positive at both (it touched zero and rose again within one step, or its branch gave way to
-//! a longer root of the type), one closer than `2^-24` of a step to where the type vanishes or
-//! appears, or one of a root that appeared and vanished again between two full plans.
+//! is positive at both and no sign of a change of branch between them (it touched zero and rose
+//! again within one step), one closer than `2^-24` of a step to where the type or its branch
+//! vanishes or appears, or one of a root that appeared and vanished again between two full plans.
 
 use nalgebra::Vector3;
 
@@ -260,6 +264,8 @@ impl Search<'_> {
             }
             // Each type's shortest root at `t`, and, from a full plan, its verified path.
             let mut lengths: Option<[Option<Carried>; 4]> = None;
+            // Set where continuation shows a type's shortest root changed branch by `t`.
+            let mut gone = [false; 4];
             let mut planned: [Option<CscPath>; 4] = [None; 4];
             let problem = self.virtual_problem(t);
             if carry && since_full % FULL_EVERY != 0 && !roots.is_empty() {
@@ -284,6 +290,13 @@ impl Search<'_> {
                             *slot = Some(*root);
                         }
                     }
+                    // The types whose shortest root at the last `T` has no branch reaching `t`
+                    // as a root of its type.
+                    gone = [0, 1, 2, 3].map(|k| {
+                        previous[k].is_some_and(|(_, _, r)| {
+                            !moved.iter().any(|(m, from)| *from == Some(r) && m.kind == r.kind)
+                        })
+                    });
                     // A type still searched that loses its root here: a full plan decides.
                     if (0..4).all(|k| done[k] || previous[k].is_none() || carried[k].is_some()) {
                         lengths = Some(carried);
@@ -351,6 +364,16 @@ impl Search<'_> {
                         Some(ta) => self.after_appearing(kind, ta, (t, fb, rb))?,
                         None => None,
                     },
+                    // The type's shortest root at the last `T` may not be the one at `t` (its
+                    // branch did not reach `t`, or, at a full plan, `F` rose, which along a
+                    // branch it seldom does: `L` changes at about the virtual goal's speed
+                    // `|w| < V`), and `F` is positive at both: it may reach zero on that branch
+                    // just before the branch ends, so look there, along it (a zero found must be
+                    // the type's shortest root there, by a full plan; where none is, the scan
+                    // goes on).
+                    (Some(a), Some((fb, _))) if a.1 > 0.0 && fb > 0.0 && (gone[k] || (full && fb > a.1)) => {
+                        self.before_vanishing_carried(kind, a, t)?.flatten()
+                    }
                     // The type vanishes (or the virtual goal comes within 4 r_v) after a positive
                     // F: F may reach zero just before, so look there.
                     (Some(a), None) if a.1 > 0.0 => {
