@@ -53,7 +53,9 @@
 //! not converge, or is not the confirming plan's (or, before an edge, the last plan's); and when
 //! a full plan finds a type past its zero that the carried roots did not have. On the 100 bench
 //! cases (`plan/wind_mean`) one search falls back, and every duration is the full plans' to
-//! `1.1e-13`; `examples/wind_stress` finds the same misses either way.
+//! `1.1e-13`. `examples/wind_stress` finds 1 miss and no later arrival with continuation, and 1
+//! miss and 2 later arrivals with full plans at every `T`, which cannot see the two changes of
+//! branch that the carried roots show.
 //!
 //! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
 //! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
