@@ -228,7 +228,7 @@ async fn a_small_trip_is_the_best_route_over_every_order() {
         let targets = targets(&mut rng, &vehicle, n, |i| m % 3 == 1 && i == 1);
         let (roundtrip, start, end) = shape(m);
         let what = format!("trip {m} (n {n}, roundtrip {roundtrip}, start {start}, end {end})");
-        check_best_over_every_order(&what, &targets, vehicle, shape(m)).await;
+        check_best_over_every_order(&what, &targets, vehicle, (roundtrip, start, end)).await;
     }
 }
 

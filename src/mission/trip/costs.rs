@@ -116,7 +116,7 @@ impl<'a> Costs<'a> {
 
     /// A lower bound of every cost from `i` to `j`: no path is shorter than its chord, and in a
     /// wind an air length `L` has `L >= |D| - |w| L / V`.
-    fn chord_bound(&self, i: usize, j: usize) -> f64 {
+    pub(super) fn chord_bound(&self, i: usize, j: usize) -> f64 {
         let shrink = self.work.wind.map_or(1.0, |w| w.airspeed() / (w.airspeed() + w.velocity().norm()));
         (self.targets[j].position - self.targets[i].position).norm() * shrink
     }

@@ -220,11 +220,10 @@ fn perturb(
 ) -> ((f64, Vec<usize>), Result<(), Stopped>) {
     let (mut best_score, mut best_order) = (score, order);
     let (lo, hi) = movable(best_order.len(), shape);
+    // A double bridge needs a movable part of at least 8 targets.
+    let kicks = if hi - lo < 8 { 0 } else { kicks };
     let mut rng = SplitMix(seed);
     for _ in 0..kicks {
-        if hi - lo < 8 {
-            break;
-        }
         let mut cuts = [
             lo + 1 + rng.below(hi - lo - 1),
             lo + 1 + rng.below(hi - lo - 1),
@@ -414,10 +413,8 @@ pub fn trip(
     // straight lines are longer than the best route (a leg is never shorter than its chord; in a
     // wind, an air length `L` has `L >= |D| - |w| L / V`).
     chosen.retain(|(_, order)| *order != identity);
-    let shrink = wind.map_or(1.0, |w| w.airspeed() / (w.airspeed() + w.velocity().norm()));
     let legs = if shape.roundtrip { n } else { n - 1 };
-    let straight: f64 =
-        (0..legs).map(|k| (targets[(k + 1) % n].position - targets[k].position).norm()).sum::<f64>() * shrink;
+    let straight: f64 = (0..legs).map(|k| costs.chord_bound(k, (k + 1) % n)).sum();
     let orders = chosen.into_iter().map(|(score, order)| (score, order, false));
     let orders = orders.chain(std::iter::once((f64::NEG_INFINITY, identity, true)));
     let mut best: Option<(Route, Mission, Vec<usize>)> = None;
