@@ -138,7 +138,10 @@ def timing(base, sizes, seeds, repeats):
             for _ in range(repeats):
                 before = trip_seconds_sum(base)
                 post(base, "/v1/trip", body)
-                durations.append(trip_seconds_sum(base) - before)
+                duration = trip_seconds_sum(base) - before
+                if duration <= 0:
+                    raise SystemExit("/metrics counted no time for the /v1/trip request")
+                durations.append(duration)
             medians.append(statistics.median(durations))
         listed = " ".join(f"{m:.3f}" for m in medians)
         print(f"| {n} | {listed} | {statistics.median(medians):.3f} |", flush=True)
