@@ -9,8 +9,11 @@
 //! Families as in `seeding_stress` (`support/families.rs`); `all` runs every one. For every case
 //! and type it reports where the dense scan finds an arrival the search does not (lost), or an
 //! earlier one (later: the search's time more than `1e-9` relative after the scan's). Where the
-//! search finds an earlier arrival than the scan, that arrival is checked on its own (the type's
-//! full plan at that time arrives, `|F| <= 1e-7 V T`); one that fails counts as wrong. It prints
+//! search finds an earlier arrival than the scan, that arrival is checked on its own: a root of the
+//! type to that time's virtual goal is `V T` long (`|L - V T| <= 1e-7 V T`), the type's shortest
+//! (the full plan's path) or another of its roots (the full plan's every root: "by a longer
+//! root", an arrival the scan of shortest roots cannot see); one with no such root counts as
+//! wrong. It prints
 //! per family the search's mean still-air plans, carried roots and fallbacks (`WindPlan`), and
 //! its mean time against still-air plans of the same cases timed in the same run. The figures in
 //! BENCHMARKS.md come from `all 100` (seed 42).
@@ -23,7 +26,7 @@ use std::time::Instant;
 use csc3d::deadline::Deadline;
 use csc3d::model::{Pose, Problem, Wind};
 use csc3d::solver::wind::{SCAN_STEPS, plan_in_wind};
-use csc3d::solver::{CscType, plan};
+use csc3d::solver::{CscType, plan, plan_with_roots_until};
 use families::{FAMILIES, Rng, case};
 
 /// How many times denser than the search's the reference scan is.
@@ -37,6 +40,16 @@ fn f(problem: &Problem, wind: &Wind, t: f64) -> [Option<f64>; 4] {
     };
     let planned = plan(&virtual_problem);
     CscType::ALL.map(|k| planned.path(k).map(|p| p.length - wind.airspeed() * t))
+}
+
+/// How far from arriving at `T = t` the type comes: the least `|L - V t|` over every root of
+/// `kind` that a full plan finds to the virtual goal (`None` where it has none). An arrival is a
+/// root of length `V t` (docs/api.md), whichever of the type's roots it is.
+fn arrival_error(problem: &Problem, wind: &Wind, kind: CscType, t: f64) -> Option<f64> {
+    let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
+    let virtual_problem = Problem::new(*problem.start(), goal, *problem.vehicle()).ok()?;
+    let (_, roots) = plan_with_roots_until(&virtual_problem, &Deadline::never()).expect("no deadline");
+    roots.of(kind).iter().map(|r| (r.length - wind.airspeed() * t).abs()).min_by(f64::total_cmp)
 }
 
 /// Each type's first zero of `F` by a scan of `DENSER * SCAN_STEPS` intervals over a bracket a
@@ -82,10 +95,12 @@ fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
     zeros
 }
 
-/// What one family's run found: (lost, later, wrong).
-fn run(family: &str, cases: usize) -> (usize, usize, usize) {
+/// What one family's run found: (lost, later, wrong, earlier by a longer root).
+fn run(family: &str, cases: usize) -> (usize, usize, usize, usize) {
     let mut rng = Rng(42);
     let (mut lost, mut later, mut wrong, mut earlier, mut compared) = (0, 0, 0, 0, 0);
+    // Earlier arrivals by a root of the type that is not its shortest there.
+    let mut longer = 0;
     let (mut plans, mut carried, mut fell_back) = (0, 0, 0);
     let (mut wind_time, mut still_time) = (0.0, 0.0);
     for i in 0..cases {
@@ -122,10 +137,18 @@ fn run(family: &str, cases: usize) -> (usize, usize, usize) {
                 }
                 (Some(a), b) if b.is_none_or(|b| a < b * (1.0 - 1e-9)) => {
                     earlier += 1;
-                    let fa = f(&p, &wind, a)[k];
-                    if fa.is_none_or(|fa| fa.abs() > 1e-7 * airspeed * a) {
-                        wrong += 1;
-                        println!("{family} case {i} {kind}: search {a} (F {fa:?}), scan {b:?}");
+                    let tolerance = 1e-7 * airspeed * a;
+                    if f(&p, &wind, a)[k].is_none_or(|fa| fa.abs() > tolerance) {
+                        // Not the type's shortest root there: another of its roots must arrive.
+                        let error = arrival_error(&p, &wind, kind, a);
+                        if error.is_some_and(|e| e <= tolerance) {
+                            longer += 1;
+                        } else {
+                            wrong += 1;
+                            println!(
+                                "{family} case {i} {kind}: search {a} (|L - V T| {error:?}), scan {b:?}"
+                            );
+                        }
                     }
                 }
                 _ => {}
@@ -134,13 +157,14 @@ fn run(family: &str, cases: usize) -> (usize, usize, usize) {
     }
     let n = cases.max(1) as f64;
     println!(
-        "{family}: {compared} type-cases, {lost} lost, {later} later, {earlier} earlier ({wrong} wrong); \
+        "{family}: {compared} type-cases, {lost} lost, {later} later, {earlier} earlier ({longer} by a longer \
+         root, {wrong} wrong); \
          per search {:.1} plans, {:.1} carried roots, {fell_back} fell back; time {:.1}x a still-air plan",
         plans as f64 / n,
         carried as f64 / n,
         wind_time / still_time,
     );
-    (lost, later, wrong)
+    (lost, later, wrong, longer)
 }
 
 fn main() {
@@ -148,10 +172,10 @@ fn main() {
     let family = args.next().unwrap_or_else(|| "random".into());
     let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(100);
     let families: Vec<&str> = if family == "all" { FAMILIES.to_vec() } else { vec![family.as_str()] };
-    let (mut lost, mut later, mut wrong) = (0, 0, 0);
+    let (mut lost, mut later, mut wrong, mut longer) = (0, 0, 0, 0);
     for family in families {
-        let (l, g, w) = run(family, cases);
-        (lost, later, wrong) = (lost + l, later + g, wrong + w);
+        let (l, g, w, o) = run(family, cases);
+        (lost, later, wrong, longer) = (lost + l, later + g, wrong + w, longer + o);
     }
-    println!("total: {lost} lost, {later} later, {wrong} wrong");
+    println!("total: {lost} lost, {later} later, {wrong} wrong; {longer} earlier by a longer root");
 }

@@ -13,8 +13,9 @@
 use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
+use super::verify::verify;
 use super::{
-    Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, angle_apart, arc_variants, off_line, polish_unless,
+    Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, angle_apart, arc_variants, build, off_line, polish_unless,
 };
 use crate::model::{Problem, Vehicle};
 
@@ -84,6 +85,23 @@ impl Carried {
         Self { p, ..*other }
     }
 
+    /// The verified path of this root on `problem`, the problem it was carried to (polished there
+    /// once more, built and verified as a plan does its roots); `None` where it does not
+    /// converge, is no longer of its type or fails verification.
+    pub fn path(&self, problem: &Problem) -> Option<CscPath> {
+        let local = problem.relative_to_start();
+        let frame = Frame::new(&local);
+        let near_collinear = off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin();
+        let root = polish_unless(&frame, self.p, [true; 5], near_collinear, |_| false)?;
+        let mut found = None;
+        build(&local, &frame, &root, |path| {
+            if path.kind == self.kind && found.is_none() {
+                found = verify(&local, &path).ok().map(|verification| CscPath { verification, ..path });
+            }
+        });
+        found.map(|path| path.into_frame_of(problem))
+    }
+
     /// This root carried to `target` (a problem with the same start pose, goal direction and
     /// vehicle as the one it was found for): the root the damped Newton iteration reaches from
     /// its unknowns, of its own type where the root still belongs to it, else of the type it
@@ -147,6 +165,37 @@ mod tests {
                 path.kind,
                 carried.length,
                 path.length
+            );
+        }
+    }
+
+    #[test]
+    fn a_carried_roots_path_is_the_plans_path_of_that_root() {
+        let from = problem(Vector3::new(300.0, 400.0, 500.0));
+        let to = problem(Vector3::new(306.0, 396.0, 502.0));
+        let after = plan(&to);
+        for path in plan(&from).candidates.iter().filter_map(|c| c.path()) {
+            let kind = path.kind;
+            let carried = Carried::of(&from, path)
+                .to(&Target::new(&to))
+                .unwrap_or_else(|| panic!("{kind} not carried"));
+            let built = carried.path(&to).unwrap_or_else(|| panic!("{kind}: no verified path"));
+            let planned = after.path(kind).unwrap_or_else(|| panic!("{kind} not planned"));
+            assert_eq!(built.kind, kind);
+            for (what, got, want) in [
+                ("length", built.length, planned.length),
+                ("initial arc", built.initial.length, planned.initial.length),
+                ("final arc", built.final_arc.length, planned.final_arc.length),
+            ] {
+                assert!(
+                    (got - want).abs() <= 1e-9 * planned.length,
+                    "{kind} {what}: built {got} m, planned {want} m"
+                );
+            }
+            assert!(
+                (built.final_arc.end - to.goal().position).norm() <= 1e-9 * planned.length,
+                "{kind}: the built path ends at {:?}, not at the goal",
+                built.final_arc.end
             );
         }
     }

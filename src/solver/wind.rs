@@ -5,9 +5,12 @@
 //! `q(s)` with the same radius law, and over the ground it is at `p(t) = X0 + q(V t) + w t`.
 //! Arriving at the goal `Xf` at time `T` with its direction means that the air path ends at the
 //! virtual goal `Xf - w T`, with the goal's direction, and is `V T` long. For one type let `L(T)`
-//! be its shortest root's length to the virtual goal and `F(T) = L(T) - V T`. Every arrival of
-//! the type at `T` has `V T >= L(T)`, so none comes before the first zero of `F`, and at that
-//! zero the shortest path itself arrives: the type's minimum time is `F`'s first zero.
+//! be its shortest root's length to the virtual goal and `F(T) = L(T) - V T`. An arrival of the
+//! type at `T` is a root of length `V T`, whichever of its roots: every one has `V T >= L(T)`, so
+//! none comes before `F` first reaches zero or below, and at a zero the shortest path itself
+//! arrives. Where `F` is continuous up to its first zero, that zero is the type's minimum time.
+//! Where it jumps below zero instead (a root appears already past its zero), the longer root
+//! carried from before may still arrive before `F`'s next zero: that arrival is the earlier one.
 //!
 //! The search ([`plan_in_wind`]):
 //! 1. the bracket: `L(T) >= |Xf - X0 - w T| >= |Xf - X0| - |w| T`, so `F > 0` for
@@ -27,9 +30,13 @@
 //!    `F` falls from positive to zero or below is refined by the Illinois method (regula falsi
 //!    that halves a stale end's value) until the bracket is below `1e-13 T`, along the branch of
 //!    the root at the pair's first `T`, carried (each seed on the line through the bracket's
-//!    roots). The zero is then confirmed by a full plan there: its shortest path of the type must
-//!    be that root (the lengths within [`SAME_ROOT`]) and arrive (`|F| <= ` [`JUMP_TOLERANCE`]
-//!    `V T`). That plan's path is the candidate.
+//!    roots). The zero is then checked: no root of the type carried at the scanned `T` on either
+//!    side may be shorter there (it may have arrived first), and the carried root's own path,
+//!    polished once more, built and verified as a plan's roots are ([`Carried::path`]), must
+//!    arrive (`|F| <= ` [`JUMP_TOLERANCE`] `V T`): it is the candidate. The fastest type's zero
+//!    (the candidate routes, tables and trips fly) is confirmed by a full plan there as well: its
+//!    shortest path of the type must be that root (the lengths within [`SAME_ROOT`]), and that
+//!    plan's path is the candidate.
 //!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears,
 //!    or the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
 //!    edge is bisected along the carried branch ([`EDGE_STEPS`] steps) for a `T` with `F <= 0`,
@@ -48,21 +55,27 @@
 //!
 //! Continuation cannot see a root that appears between full plans. So wherever its answer could
 //! differ from full plans at every scanned `T`, the search starts again with full plans at every
-//! `T` and refines by full plans ([`WindPlan::fell_back`]): when the carried branch does not
-//! change sign where the shortest root does (a shorter root took over), leaves its type, does
-//! not converge, or is not the confirming plan's (or, before an edge, the last plan's); and when
-//! a full plan finds a type past its zero that the carried roots did not have. On the 100 bench
-//! cases (`plan/wind_mean`) one search falls back, and every duration is the full plans' to
-//! `1.1e-13`. `examples/wind_stress` finds 1 miss and no later arrival with continuation, and 1
-//! miss and 2 later arrivals with full plans at every `T`, which cannot see the two changes of
-//! branch that the carried roots show.
+//! `T` and refines by full plans, each zero confirmed by a full plan ([`WindPlan::fell_back`]):
+//! when the carried branch does not change sign where the shortest root does (a shorter root took
+//! over), leaves its type, does not converge, is not confirmed (a carried root shorter at its
+//! zero, or the fastest type's full plan has another shortest), or, before an edge, is not the
+//! last plan's shortest; and when a full plan finds a type past its zero that the carried roots
+//! did not have. On the 100 bench cases (`plan/wind_mean`) one search falls back, and every
+//! duration is the full plans' to `1.9e-13`. `examples/wind_stress all 100` finds 1 miss and no
+//! later arrival with continuation (and 2 arrivals by a longer root, before `F`'s first zero),
+//! and 1 miss and 2 later arrivals with full plans at every `T`, which cannot see the two changes
+//! of branch that the carried roots show.
 //!
-//! What it guarantees: each type's returned time is a zero of a continuous branch of `F` to
-//! `1e-12 V T`, its path the full plan's shortest of the type there, and no earlier sign change
-//! of `F` between scanned `T` exists. What it does not: a zero between two scanned `T` where `F`
-//! is positive at both and no sign of a change of branch between them (it touched zero and rose
-//! again within one step), one closer than `2^-24` of a step to where the type or its branch
-//! vanishes or appears, or one of a root that appeared and vanished again between two full plans.
+//! What it guarantees: each type's returned time is a zero of a continuous branch of its roots'
+//! lengths less `V T` to `1e-12 V T`, with a verified path of the type that arrives then; no root
+//! of the type carried at the scanned `T` beside it is shorter there; the fastest type's path is
+//! the full plan's shortest of the type there; and no earlier sign change of `F` between scanned
+//! `T` exists. What it does not: a zero between two scanned `T` where `F` is positive at both and
+//! no sign of a change of branch between them (it touched zero and rose again within one step),
+//! one closer than `2^-24` of a step to where the type or its branch vanishes or appears, one of
+//! a root that appeared and vanished again between two full plans, or, for a type other than the
+//! fastest, one of a root that appeared since the last full plan and arrived first (1 of the
+//! 15 600 type-cases of `examples/wind_stress all 300`).
 
 use nalgebra::Vector3;
 
@@ -75,8 +88,10 @@ use crate::model::{Pose, Problem, Wind};
 pub const SCAN_STEPS: usize = 48;
 
 /// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
-/// plan's roots there ([`Carried`]).
-pub const FULL_EVERY: usize = 8;
+/// plan's roots there ([`Carried`]). (A scan reaches its last zero within about 20 `T`, so most
+/// searches plan in full only where they start and where a type loses its carried root;
+/// BENCHMARKS.md has `examples/wind_stress` at 8, 16, 24 and 32.)
+pub const FULL_EVERY: usize = 24;
 
 /// Bisections of the edge where a type vanishes after a positive `F` ([`plan_in_wind`], step 3).
 pub const EDGE_STEPS: usize = 24;
@@ -143,8 +158,13 @@ type Zeros = [Option<(f64, CscPath)>; 4];
 /// [`Stopped`] when the deadline passes.
 pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Result<WindPlan, Stopped> {
     let (v, w) = (wind.airspeed(), wind.velocity());
-    let mut search = Search { problem, v, w, deadline, plans: 0, carried: 0 };
-    let (mut found, fell_back) = match search.scan(true)? {
+    let mut search =
+        Search { problem, v, w, deadline, plans: 0, carried: 0, known: Vec::new(), carrying: true };
+    let carried = match search.scan(true)? {
+        Some(found) => search.confirm_fastest(found)?,
+        None => None,
+    };
+    let (mut found, fell_back) = match carried {
         Some(found) => (found, false),
         None => (search.scan(false)?.expect("a scan of full plans always ends"), true),
     };
@@ -186,6 +206,12 @@ struct Search<'a> {
     deadline: &'a Deadline,
     plans: usize,
     carried: usize,
+    /// The roots being carried at the last two scanned `T` (every root of the last full plan
+    /// carried there): what a zero found between them is checked against.
+    known: Vec<Carried>,
+    /// Whether the scan carries roots between full plans (else every scanned `T` is a full plan,
+    /// and so is each zero's confirmation).
+    carrying: bool,
 }
 
 impl Search<'_> {
@@ -195,6 +221,22 @@ impl Search<'_> {
         let goal = self.problem.goal();
         let target = Pose { position: goal.position - self.w * t, direction: goal.direction };
         Problem::new(*self.problem.start(), target, *self.problem.vehicle()).ok()
+    }
+
+    /// `found` with the fastest type's zero confirmed by a full plan there (its shortest path of
+    /// the type must be the carried root's and arrive) and that plan's path in its place; `None`
+    /// where it is not confirmed.
+    fn confirm_fastest(&mut self, mut found: Zeros) -> Result<Option<Zeros>, Stopped> {
+        let fastest = found.iter_mut().flatten().min_by(|a, b| a.0.total_cmp(&b.0));
+        let Some((t, path)) = fastest else { return Ok(Some(found)) };
+        let (t, kind, length) = (*t, path.kind, path.length);
+        let planned = self.plan(t)?.and_then(|plan| plan.path(kind).copied()).filter(|p| {
+            (p.length - length).abs() <= SAME_ROOT * length
+                && (p.length - self.v * t).abs() <= JUMP_TOLERANCE * self.v * t
+        });
+        let Some(planned) = planned else { return Ok(None) };
+        *path = planned;
+        Ok(Some(found))
     }
 
     /// The full plan at `T = t`.
@@ -240,11 +282,13 @@ impl Search<'_> {
 
     /// Steps 2 to 4 of the module: each type's first zero. With `carry`, only every
     /// [`FULL_EVERY`]-th scanned `T` is a full plan and the roots are carried between, each zero
-    /// is refined along its carried branch and confirmed by a full plan at the end; `None` when
-    /// anything is not as continuation expects (a branch that changes type, does not converge,
-    /// or disagrees with the full plan), for the caller to scan again without it.
+    /// is refined along its carried branch and checked against the other carried roots
+    /// ([`Search::refine_carried`]); `None` when anything is not as continuation expects (a
+    /// branch that changes type, does not converge, or is not confirmed), for the caller to scan
+    /// again without it.
     fn scan(&mut self, carry: bool) -> Result<Option<Zeros>, Stopped> {
         let v = self.v;
+        self.carrying = carry;
         let mut found: Zeros = [None; 4];
         // Each type's `(T, F, root)` at the last scanned `T`; whether its first zero is known.
         let mut previous: [Option<(f64, f64, Carried)>; 4] = [None; 4];
@@ -264,6 +308,9 @@ impl Search<'_> {
             if done.iter().all(|d| *d) {
                 break;
             }
+            // The roots at the scanned `T` before this one, then those at `t` too.
+            self.known.clear();
+            self.known.extend(roots.iter().map(|(r, _)| *r));
             // Each type's shortest root at `t`, and, from a full plan, its verified path.
             let mut lengths: Option<[Option<Carried>; 4]> = None;
             // Set where continuation shows a type's shortest root changed branch by `t`.
@@ -327,6 +374,7 @@ impl Search<'_> {
                     planned.map(|p| p.map(|path| Carried::of(self.problem, &path)))
                 }
             };
+            self.known.extend(roots.iter().map(|(r, _)| *r));
             for kind in CscType::ALL {
                 let k = kind.index();
                 if done[k] {
@@ -493,10 +541,12 @@ impl Search<'_> {
     }
 
     /// The zero of `F` of `kind` between `a` (`F > 0`) and `b` (`F <= 0`), each `(T, F, root)`,
-    /// along the branch of `a`'s root carried by continuation (`b`'s root is that branch's),
-    /// confirmed by a full plan at the zero: that plan's shortest path of the type must be the
-    /// carried root. `None` where the branch leaves the type, does not converge or is not
-    /// confirmed.
+    /// along the branch of `a`'s root carried by continuation (`b`'s root is that branch's), and
+    /// the carried root's own verified path there ([`Carried::path`]), which must arrive. No root
+    /// of the type carried at the scanned `T` on either side may be shorter at the zero: such a
+    /// root may have arrived first. (In the scan of full plans, a full plan at the zero must
+    /// have the carried root as its shortest of the type instead, and its path is returned.)
+    /// `None` where the branch leaves the type, does not converge, or is not confirmed.
     fn refine_carried(
         &mut self,
         kind: CscType,
@@ -519,11 +569,29 @@ impl Search<'_> {
         let Some((t, _, carried)) = best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * v * t) else {
             return Ok(None);
         };
-        let confirmed = self.plan(t)?.and_then(|plan| plan.path(kind).copied()).filter(|p| {
+        let arrives = |p: &CscPath| {
             (p.length - carried.length).abs() <= SAME_ROOT * carried.length
                 && (p.length - v * t).abs() <= JUMP_TOLERANCE * v * t
+        };
+        if !self.carrying {
+            // The scan of full plans: the type's shortest path at the zero, by a full plan.
+            return Ok(self
+                .plan(t)?
+                .and_then(|plan| plan.path(kind).copied())
+                .filter(arrives)
+                .map(|p| (t, p)));
+        }
+        let Some(problem) = self.virtual_problem(t) else { return Ok(None) };
+        // No root of the type known at the scanned `T` on either side is shorter at the zero.
+        let target = Target::new(&problem);
+        let shorter = self.known.iter().filter(|r| r.kind == kind).any(|known| {
+            self.carried += 1;
+            known.to(&target).is_some_and(|r| r.kind == kind && r.length < carried.length * (1.0 - SAME_ROOT))
         });
-        Ok(confirmed.map(|p| (t, p)))
+        if shorter {
+            return Ok(None);
+        }
+        Ok(carried.path(&problem).filter(arrives).map(|p| (t, p)))
     }
 }
 
