@@ -14,9 +14,7 @@ use nalgebra::Vector3;
 
 use super::geometry::{ArcBasis, Frame, Params, sin_inclination};
 use super::verify::verify;
-use super::{
-    Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, angle_apart, arc_variants, build, off_line, polish_unless,
-};
+use super::{Arc, CscPath, CscType, NEAR_COLLINEAR_ANGLE, arc_variants, build, off_line, polish_unless};
 use crate::model::{Problem, Vehicle};
 
 /// A problem's closure equations, prepared once for every root carried to it.
@@ -79,7 +77,7 @@ impl Carried {
         for i in 0..5 {
             let d = other.p[i] - self.p[i];
             // The difference of two angles, the shorter way round (the straight's length as it is).
-            let d = if i < 4 { angle_apart(other.p[i], self.p[i]).copysign(d.sin()) } else { d };
+            let d = if i < 4 { shorter_way(d) } else { d };
             p[i] = self.p[i] + d * s;
         }
         Self { p, ..*other }
@@ -138,12 +136,22 @@ impl Carried {
     }
 }
 
+/// The angle `d` less its nearest whole number of turns, in `[-pi, pi]`: the difference of two
+/// angles the shorter way round, signed (for angles within a million turns, rounded as
+/// [`super::angle_apart`] rounds, without `fmod` or a sine for the sign).
+fn shorter_way(d: f64) -> f64 {
+    let turns = (d.abs() * (1.0 / std::f64::consts::TAU) + 0.5) as i64 as f64;
+    let apart = d.abs() - std::f64::consts::TAU * turns;
+    if d < 0.0 { -apart } else { apart }
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::Vector3;
 
     use super::*;
     use crate::model::{Pose, Vehicle};
+    use crate::solver::angle_apart;
     use crate::solver::plan;
 
     fn problem(goal: Vector3<f64>) -> Problem {

@@ -246,10 +246,12 @@ impl Search<'_> {
         plan_until(&problem, self.deadline).map(Some)
     }
 
-    /// Every root of a full plan, to carry (none carried yet, so without an earlier root).
-    fn carried_roots(&self, all: &Roots) -> Vec<(Carried, Option<Carried>)> {
+    /// `roots` made every root of a full plan, to carry (none carried yet, so without an
+    /// earlier root).
+    fn carry_from(&self, all: &Roots, roots: &mut Vec<(Carried, Option<Carried>)>) {
         let of = |path: &CscPath| (Carried::of(self.problem, path), None);
-        CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)).collect()
+        roots.clear();
+        roots.extend(CscType::ALL.iter().flat_map(|k| all.of(*k).iter().map(of)));
     }
 
     /// A root of type `kind` carried to `T = t` from the seed `seed`, else (where that does not
@@ -297,6 +299,8 @@ impl Search<'_> {
         // scanned `T` before (`earlier_at`) once it has been carried: its two last roots make the
         // next one's seed, on the line through them.
         let mut roots: Vec<(Carried, Option<Carried>)> = Vec::new();
+        // The roots carried to `t`, kept to be the next `roots` (one buffer for every `T`).
+        let mut moved: Vec<(Carried, Option<Carried>)> = Vec::new();
         let (mut roots_at, mut earlier_at) = (0.0, 0.0);
         // Whether the last scanned `T` was a full plan's, and how many `T` since the last one.
         let (mut last_full, mut since_full) = (true, 0);
@@ -325,13 +329,11 @@ impl Search<'_> {
                     self.carried += roots.len();
                     let target = Target::new(problem);
                     let ahead = (t - earlier_at) / (roots_at - earlier_at);
-                    let moved: Vec<(Carried, Option<Carried>)> = roots
-                        .iter()
-                        .filter_map(|(r, earlier)| {
-                            let seeded = earlier.and_then(|e| e.toward(r, ahead).to(&target));
-                            seeded.or_else(|| r.to(&target)).map(|m| (m, Some(*r)))
-                        })
-                        .collect();
+                    moved.clear();
+                    moved.extend(roots.iter().filter_map(|(r, earlier)| {
+                        let seeded = earlier.and_then(|e| e.toward(r, ahead).to(&target));
+                        seeded.or_else(|| r.to(&target)).map(|m| (m, Some(*r)))
+                    }));
                     let mut carried: [Option<Carried>; 4] = [None; 4];
                     for (root, _) in &moved {
                         let slot = &mut carried[root.kind.index()];
@@ -349,7 +351,8 @@ impl Search<'_> {
                     // A type still searched that loses its root here: a full plan decides.
                     if (0..4).all(|k| done[k] || previous[k].is_none() || carried[k].is_some()) {
                         lengths = Some(carried);
-                        (roots, earlier_at, roots_at) = (moved, roots_at, t);
+                        std::mem::swap(&mut roots, &mut moved);
+                        (earlier_at, roots_at) = (roots_at, t);
                     }
                 }
             }
@@ -362,7 +365,8 @@ impl Search<'_> {
                         Some(problem) if carry => {
                             self.plans += 1;
                             let (plan, all) = plan_with_roots_until(&problem, self.deadline)?;
-                            (roots, roots_at) = (self.carried_roots(&all), t);
+                            self.carry_from(&all, &mut roots);
+                            roots_at = t;
                             planned = shortest(&plan);
                         }
                         Some(problem) => {
@@ -582,9 +586,12 @@ impl Search<'_> {
                 .map(|p| (t, p)));
         }
         let Some(problem) = self.virtual_problem(t) else { return Ok(None) };
-        // No root of the type known at the scanned `T` on either side is shorter at the zero.
+        // No root of the type known at the scanned `T` on either side is shorter at the zero
+        // (the branch's own roots there, the bracket's ends, need not be carried to see it).
         let target = Target::new(&problem);
-        let shorter = self.known.iter().filter(|r| r.kind == kind).any(|known| {
+        let same = |r: &Carried, end: &Carried| (r.length - end.length).abs() <= SAME_ROOT * end.length;
+        let mut others = self.known.iter().filter(|r| r.kind == kind && !same(r, &ra) && !same(r, &rb));
+        let shorter = others.any(|known| {
             self.carried += 1;
             known.to(&target).is_some_and(|r| r.kind == kind && r.length < carried.length * (1.0 - SAME_ROOT))
         });
