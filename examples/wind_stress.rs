@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use csc3d::deadline::Deadline;
 use csc3d::model::{Pose, Problem, Wind};
-use csc3d::solver::wind::{SCAN_STEPS, plan_in_wind};
+use csc3d::solver::wind::{plan_in_wind, scan_steps};
 use csc3d::solver::{CscType, plan, plan_with_roots_until};
 use families::{FAMILIES, Rng, case};
 
@@ -52,14 +52,14 @@ fn arrival_error(problem: &Problem, wind: &Wind, kind: CscType, t: f64) -> Optio
     roots.of(kind).iter().map(|r| (r.length - wind.airspeed() * t).abs()).min_by(f64::total_cmp)
 }
 
-/// Each type's first zero of `F` by a scan of `DENSER * SCAN_STEPS` intervals over a bracket a
+/// Each type's first zero of `F` by a scan of `DENSER` times as many intervals as the search's (`scan_steps`) over a bracket a
 /// little wider than the search's, each sign change bisected and kept where `F` is continuous.
 fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
     let (v, w) = (wind.airspeed(), wind.velocity().norm());
     let distance = problem.distance();
     let lo = 0.9 * distance / (v + w);
     let hi = (distance + 20.0 * problem.vehicle().vertical_radius()) / (v - w);
-    let steps = DENSER * SCAN_STEPS;
+    let steps = DENSER * scan_steps(problem, wind);
     let mut zeros = [None; 4];
     let mut previous: [Option<(f64, f64)>; 4] = [None; 4];
     for i in 0..=steps {

@@ -17,8 +17,9 @@
 //!    `T < |Xf - X0| / (V + |w|)`; each arc turns at most once around a circle of radius at most
 //!    `r_v` and the straight is at most `|D| + 4 r_v`, so `L(T) <= |Xf - X0 - w T| + (4 pi + 4) r_v`
 //!    and `F < 0` beyond `(|Xf - X0| + (4 pi + 4) r_v) / (V - |w|)`, wherever the type exists;
-//! 2. a scan of [`SCAN_STEPS`] + 1 equally spaced `T` over the bracket, going up in `T` for all
-//!    four types at once and stopping once every type has its first zero. It starts at the last
+//! 2. a scan of equally spaced `T` over the bracket, [`SCAN_STEPS`] intervals or as many as keep
+//!    the virtual goal within [`GOAL_STEP`] `r_v` of the last scanned `T`'s ([`scan_steps`]),
+//!    going up in `T` for all four types at once and stopping once every type has its first zero. It starts at the last
 //!    step below `t_min`, where the straight line to the virtual goal takes `T` itself at `V`
 //!    (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of the start are skipped.
 //!    Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which keeps all the roots it
@@ -61,10 +62,10 @@
 //! zero, or the fastest type's full plan has another shortest), or, before an edge, is not the
 //! last plan's shortest; and when a full plan finds a type past its zero that the carried roots
 //! did not have. On the 100 bench cases (`plan/wind_mean`) one search falls back, and every
-//! duration is the full plans' to `1.9e-13`. `examples/wind_stress all 100` finds 1 miss and no
+//! duration is the full plans' to `1.9e-13`. `examples/wind_stress all 100` finds no miss and no
 //! later arrival with continuation (and 2 arrivals by a longer root, before `F`'s first zero),
-//! and 1 miss and 2 later arrivals with full plans at every `T`, which cannot see the two changes
-//! of branch that the carried roots show.
+//! and 1 later arrival with full plans at every `T`, which cannot see a change of branch that
+//! the carried roots show.
 //!
 //! What it guarantees: each type's returned time is a zero of a continuous branch of its roots'
 //! lengths less `V T` to `1e-12 V T`, with a verified path of the type that arrives then; no root
@@ -84,8 +85,15 @@ use super::{Candidate, CscPath, CscType, NoSolution, Plan, Roots, plan_until, pl
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{Pose, Problem, Wind};
 
-/// Intervals of the scan over the bracket of `T`.
+/// The fewest intervals of the scan over the bracket of `T` ([`scan_steps`]).
 pub const SCAN_STEPS: usize = 48;
+
+/// How far, in `r_v`, the virtual goal may move between two scanned `T` ([`scan_steps`]).
+pub const GOAL_STEP: f64 = 0.7;
+
+/// The most intervals of a scan ([`scan_steps`]), reached only in a wind within a few parts in a
+/// thousand of the airspeed, where the bracket grows without bound.
+pub const MAX_SCAN_STEPS: usize = 100_000;
 
 /// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
 /// plan's roots there ([`Carried`]). (A scan reaches its last zero within about 20 `T`, so most
@@ -193,6 +201,34 @@ pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Resu
     Ok(WindPlan { plan: Plan { candidates, optimal }, arrivals, plans, carried, fell_back })
 }
 
+/// The bracket of `T` (module, step 1): `F > 0` below its first end, and `F < 0` beyond its
+/// second wherever the type exists.
+fn bracket(problem: &Problem, v: f64, w: &Vector3<f64>) -> (f64, f64) {
+    let distance = problem.distance();
+    let t_lo = distance / (v + w.norm());
+    let t_hi = (distance + ARCS_BOUND * problem.vehicle().vertical_radius()) / (v - w.norm());
+    (t_lo, t_hi)
+}
+
+/// Intervals of the scan over the bracket of `T` for `problem` in `wind`: [`SCAN_STEPS`], or as
+/// many as keep the virtual goal within [`GOAL_STEP`] `r_v` of where it was at the scanned `T`
+/// before (at most [`MAX_SCAN_STEPS`]). A type's roots and lengths change with the virtual
+/// goal's position, on the scale of a turn's radius, and it moves `|w|` times the step: in a wind
+/// of `0.7 V` a bracket of 48 steps let it move up to 3 `r_v`, which is how a type that existed
+/// for less than one step was missed. The scan walks only from the straight line's time to the
+/// last zero, a few `r_v` of the goal's movement, so the count costs little beyond the
+/// bracket's minimum.
+pub fn scan_steps(problem: &Problem, wind: &Wind) -> usize {
+    steps_over(problem, wind.airspeed(), &wind.velocity())
+}
+
+fn steps_over(problem: &Problem, v: f64, w: &Vector3<f64>) -> usize {
+    let (t_lo, t_hi) = bracket(problem, v, w);
+    let moves = w.norm() * (t_hi - t_lo) / (GOAL_STEP * problem.vehicle().vertical_radius());
+    // `as` saturates, and a NaN (no wind) is 0.
+    (moves.ceil().min(MAX_SCAN_STEPS as f64) as usize).max(SCAN_STEPS)
+}
+
 /// The shortest path of each type of `plan`.
 fn shortest(plan: &Plan) -> [Option<CscPath>; 4] {
     CscType::ALL.map(|kind| plan.path(kind).copied())
@@ -264,22 +300,22 @@ impl Search<'_> {
         seed.to(&target).or_else(again).filter(|r| r.kind == kind)
     }
 
-    /// The scanned `T`: [`SCAN_STEPS`] + 1 equally spaced over the bracket, less those more than
+    /// The scanned `T`: [`scan_steps`] + 1 equally spaced over the bracket, less those more than
     /// one step below `t_min`, where the straight line to the virtual goal, flown at `V`, takes
     /// `T` itself: `|Xf - X0 - w T| = V T`. Every path is at least that line, so `F > 0` up to
     /// `t_min`, and a scan that starts at the last step below it finds what the whole scan finds.
-    fn times(&self) -> Vec<f64> {
+    fn times(&self) -> impl Iterator<Item = f64> + use<> {
         let (v, w) = (self.v, self.w);
         let d = self.problem.goal().position - self.problem.start().position;
         let distance = d.norm();
-        let t_lo = distance / (v + w.norm());
-        let t_hi = (distance + ARCS_BOUND * self.problem.vehicle().vertical_radius()) / (v - w.norm());
+        let (t_lo, t_hi) = bracket(self.problem, v, &w);
         // (V^2 - w^2) T^2 + 2 (D . w) T - |D|^2 = 0, its positive root.
         let (a, b) = (v * v - w.norm_squared(), d.dot(&w));
         let t_min = distance * distance / (b + (b * b + a * distance * distance).sqrt());
-        let step = (t_hi - t_lo) / SCAN_STEPS as f64;
-        let first = (((t_min - t_lo) / step).floor() as usize).saturating_sub(1).min(SCAN_STEPS);
-        (first..=SCAN_STEPS).map(|i| t_lo + (t_hi - t_lo) * i as f64 / SCAN_STEPS as f64).collect()
+        let steps = steps_over(self.problem, v, &w);
+        let step = (t_hi - t_lo) / steps as f64;
+        let first = (((t_min - t_lo) / step).floor() as usize).saturating_sub(1).min(steps);
+        (first..=steps).map(move |i| t_lo + (t_hi - t_lo) * i as f64 / steps as f64)
     }
 
     /// Steps 2 to 4 of the module: each type's first zero. With `carry`, only every

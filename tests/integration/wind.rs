@@ -5,7 +5,7 @@
 use csc3d::api::AppConfig;
 use csc3d::deadline::Deadline;
 use csc3d::model::{Pose, Problem, Wind};
-use csc3d::solver::wind::plan_in_wind;
+use csc3d::solver::wind::{GOAL_STEP, SCAN_STEPS, plan_in_wind, scan_steps};
 use csc3d::solver::{CscType, plan};
 use nalgebra::{Unit, Vector3};
 use serde_json::{Value, json};
@@ -103,7 +103,8 @@ fn each_types_time_is_the_first_zero_a_dense_scan_finds() {
         let planned = plan_in_wind(&problem, &wind, &Deadline::never()).unwrap();
         for kind in CscType::ALL {
             let ours = planned.arrivals[kind.index()].map(|a| a.duration);
-            let scan = scanned_first_zero(&problem, &wind, kind, 400);
+            // Eight times the search's intervals (and no fewer than 400).
+            let scan = scanned_first_zero(&problem, &wind, kind, (8 * scan_steps(&problem, &wind)).max(400));
             match (ours, scan) {
                 (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * b => compared += 1,
                 (None, None) => none += 1,
@@ -131,6 +132,36 @@ fn each_types_time_is_the_first_zero_a_dense_scan_finds() {
         compared > 600,
         "only {compared} type-cases compared ({earlier} earlier than the scan, {none} with no arrival)"
     );
+}
+
+#[test]
+fn the_scan_moves_the_virtual_goal_at_most_goal_step_r_v_a_step() {
+    let mut rng = Rng(0x5ca7_0f57);
+    let mut finer = 0;
+    for i in 0..300 {
+        let (problem, wind) = case(&mut rng, i);
+        let (v, w, r_v) = (wind.airspeed(), wind.velocity().norm(), problem.vehicle().vertical_radius());
+        let d = problem.distance();
+        // The bracket as docs/model.md gives it.
+        let bracket = (d + (4.0 * std::f64::consts::PI + 4.0) * r_v) / (v - w) - d / (v + w);
+        let steps = scan_steps(&problem, &wind);
+        let moved = |n: usize| w * bracket / n as f64 / r_v;
+        assert!(steps >= SCAN_STEPS, "case {i}: {steps} intervals, fewer than {SCAN_STEPS}");
+        assert!(
+            moved(steps) <= GOAL_STEP * (1.0 + 1e-12),
+            "case {i} (wind {:.2} V): the virtual goal moves {:.3} r_v a step, more than {GOAL_STEP}",
+            w / v,
+            moved(steps)
+        );
+        if steps > SCAN_STEPS {
+            finer += 1;
+            assert!(
+                moved(steps - 1) > GOAL_STEP,
+                "case {i}: {steps} intervals where fewer keep within {GOAL_STEP} r_v"
+            );
+        }
+    }
+    assert!(finer > 30, "only {finer} of 300 winds need more than {SCAN_STEPS} intervals");
 }
 
 /// The air path of a found candidate, flown at the airspeed through the wind (`dp/dt = V u + w`,
