@@ -19,14 +19,14 @@
 //!    and `F < 0` beyond `(|Xf - X0| + (4 pi + 4) r_v) / (V - |w|)`, wherever the type exists;
 //! 2. a scan of equally spaced `T` over the bracket, [`SCAN_STEPS`] intervals or as many as keep
 //!    the virtual goal within [`GOAL_STEP`] `r_v` of the last scanned `T`'s ([`scan_steps`]),
-//!    going up in `T` for all four types at once and stopping once every type has its first zero. It starts at the last
-//!    step below `t_min`, where the straight line to the virtual goal takes `T` itself at `V`
-//!    (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of the start are skipped.
-//!    Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which keeps all the roots it
-//!    finds; at the `T` between, those roots are carried by continuation ([`Carried`]: one
-//!    Newton polish each, no seeding, from a seed on the line through the branch's last two
-//!    roots), and each type's `F` is that of its shortest carried root. A `T` where a type still
-//!    searched loses its carried root is planned in full;
+//!    going up in `T` for all four types at once and stopping once every type has its first
+//!    zero. It starts at the last step below `t_min`, where the straight line to the virtual goal
+//!    takes `T` itself at `V` (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of
+//!    the start are skipped. Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which
+//!    keeps all the roots it finds; at the `T` between, those roots are carried by continuation
+//!    ([`Carried`]: one Newton polish each, no seeding, from a seed on the line through the
+//!    branch's last two roots), and each type's `F` is that of its shortest carried root. A `T`
+//!    where a type still searched loses its carried root is planned in full;
 //! 3. for each type, the first pair of consecutive scanned `T` where the type exists at both and
 //!    `F` falls from positive to zero or below is refined by the Illinois method (regula falsi
 //!    that halves a stale end's value) until the bracket is below `1e-13 T`, along the branch of
@@ -225,7 +225,7 @@ pub fn scan_steps(problem: &Problem, wind: &Wind) -> usize {
 fn steps_over(problem: &Problem, v: f64, w: &Vector3<f64>) -> usize {
     let (t_lo, t_hi) = bracket(problem, v, w);
     let moves = w.norm() * (t_hi - t_lo) / (GOAL_STEP * problem.vehicle().vertical_radius());
-    // `as` saturates, and a NaN (no wind) is 0.
+    // No wind moves the goal by 0; `as` saturates.
     (moves.ceil().min(MAX_SCAN_STEPS as f64) as usize).max(SCAN_STEPS)
 }
 
