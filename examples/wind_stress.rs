@@ -32,12 +32,15 @@ use families::{FAMILIES, Rng, case};
 /// How many times denser than the search's the reference scan is.
 const DENSER: usize = 8;
 
+/// The still-air problem to the virtual goal of `T = t`, where it is not refused.
+fn virtual_problem(problem: &Problem, wind: &Wind, t: f64) -> Option<Problem> {
+    let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
+    Problem::new(*problem.start(), goal, *problem.vehicle()).ok()
+}
+
 /// `F = L - V T` of each type at `T = t`: the full plan to the virtual goal.
 fn f(problem: &Problem, wind: &Wind, t: f64) -> [Option<f64>; 4] {
-    let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
-    let Ok(virtual_problem) = Problem::new(*problem.start(), goal, *problem.vehicle()) else {
-        return [None; 4];
-    };
+    let Some(virtual_problem) = virtual_problem(problem, wind, t) else { return [None; 4] };
     let planned = plan(&virtual_problem);
     CscType::ALL.map(|k| planned.path(k).map(|p| p.length - wind.airspeed() * t))
 }
@@ -46,14 +49,14 @@ fn f(problem: &Problem, wind: &Wind, t: f64) -> [Option<f64>; 4] {
 /// `kind` that a full plan finds to the virtual goal (`None` where it has none). An arrival is a
 /// root of length `V t` (docs/api.md), whichever of the type's roots it is.
 fn arrival_error(problem: &Problem, wind: &Wind, kind: CscType, t: f64) -> Option<f64> {
-    let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
-    let virtual_problem = Problem::new(*problem.start(), goal, *problem.vehicle()).ok()?;
+    let virtual_problem = virtual_problem(problem, wind, t)?;
     let (_, roots) = plan_with_roots_until(&virtual_problem, &Deadline::never()).expect("no deadline");
     roots.of(kind).iter().map(|r| (r.length - wind.airspeed() * t).abs()).min_by(f64::total_cmp)
 }
 
-/// Each type's first zero of `F` by a scan of `DENSER` times as many intervals as the search's (`scan_steps`) over a bracket a
-/// little wider than the search's, each sign change bisected and kept where `F` is continuous.
+/// Each type's first zero of `F` by a scan of `DENSER` times as many intervals as the search's
+/// (`scan_steps`) over a bracket a little wider than the search's, each sign change bisected and
+/// kept where `F` is continuous.
 fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
     let (v, w) = (wind.airspeed(), wind.velocity().norm());
     let distance = problem.distance();

@@ -83,16 +83,16 @@ impl Carried {
         Self { p, ..*other }
     }
 
-    /// The verified path of this root on `problem`, the problem it was carried to (polished there
-    /// once more, built and verified as a plan does its roots); `None` where it does not
-    /// converge, is no longer of its type or fails verification.
-    pub fn path(&self, problem: &Problem) -> Option<CscPath> {
+    /// The verified path of this root on `problem`, the problem it was carried to, whose
+    /// equations are `target` (polished there once more, built and verified as a plan does its
+    /// roots); `None` where it does not converge, is no longer of its type or fails verification.
+    pub fn path(&self, target: &Target, problem: &Problem) -> Option<CscPath> {
+        let Target { frame, near_collinear, .. } = target;
+        let root = polish_unless(frame, self.p, [true; 5], *near_collinear, |_| false)?;
+        // Built and verified relative to the start, as a plan does.
         let local = problem.relative_to_start();
-        let frame = Frame::new(&local);
-        let near_collinear = off_line(&local) <= NEAR_COLLINEAR_ANGLE.sin();
-        let root = polish_unless(&frame, self.p, [true; 5], near_collinear, |_| false)?;
         let mut found = None;
-        build(&local, &frame, &root, |path| {
+        build(&local, frame, &root, |path| {
             if path.kind == self.kind && found.is_none() {
                 found = verify(&local, &path).ok().map(|verification| CscPath { verification, ..path });
             }
@@ -106,7 +106,7 @@ impl Carried {
     /// moved to. `None` where the iteration does not converge or the straight comes out negative
     /// (as a plan drops such a root).
     pub fn to(&self, target: &Target) -> Option<Self> {
-        let Target { frame, near_collinear, vehicle } = target;
+        let Target { frame, near_collinear, vehicle, .. } = target;
         let root = polish_unless(frame, self.p, [true; 5], *near_collinear, |_| false)?;
         let l = root.p[4];
         if l < -frame.tolerance() {
@@ -187,7 +187,8 @@ mod tests {
             let carried = Carried::of(&from, path)
                 .to(&Target::new(&to))
                 .unwrap_or_else(|| panic!("{kind} not carried"));
-            let built = carried.path(&to).unwrap_or_else(|| panic!("{kind}: no verified path"));
+            let built =
+                carried.path(&Target::new(&to), &to).unwrap_or_else(|| panic!("{kind}: no verified path"));
             let planned = after.path(kind).unwrap_or_else(|| panic!("{kind} not planned"));
             assert_eq!(built.kind, kind);
             for (what, got, want) in [

@@ -259,20 +259,28 @@ impl Search<'_> {
         Problem::new(*self.problem.start(), target, *self.problem.vehicle()).ok()
     }
 
-    /// `found` with the fastest type's zero confirmed by a full plan there (its shortest path of
-    /// the type must be the carried root's and arrive) and that plan's path in its place; `None`
-    /// where it is not confirmed.
+    /// `found` with the fastest type's zero confirmed by a full plan there ([`Search::planned`])
+    /// and that plan's path in its place; `None` where it is not confirmed.
     fn confirm_fastest(&mut self, mut found: Zeros) -> Result<Option<Zeros>, Stopped> {
         let fastest = found.iter_mut().flatten().min_by(|a, b| a.0.total_cmp(&b.0));
         let Some((t, path)) = fastest else { return Ok(Some(found)) };
-        let (t, kind, length) = (*t, path.kind, path.length);
-        let planned = self.plan(t)?.and_then(|plan| plan.path(kind).copied()).filter(|p| {
-            (p.length - length).abs() <= SAME_ROOT * length
-                && (p.length - self.v * t).abs() <= JUMP_TOLERANCE * self.v * t
-        });
-        let Some(planned) = planned else { return Ok(None) };
+        let Some(planned) = self.planned(path.kind, *t, path.length)? else { return Ok(None) };
         *path = planned;
         Ok(Some(found))
+    }
+
+    /// Whether `path`, of a root `length` long at `T = t`, is that root (the lengths within
+    /// [`SAME_ROOT`]) and arrives (`|F| <= ` [`JUMP_TOLERANCE`] `V T`).
+    fn arrives(&self, path: &CscPath, t: f64, length: f64) -> bool {
+        (path.length - length).abs() <= SAME_ROOT * length
+            && (path.length - self.v * t).abs() <= JUMP_TOLERANCE * self.v * t
+    }
+
+    /// The full plan's shortest path of `kind` at `T = t`, where it is the root `length` long
+    /// there and arrives ([`Search::arrives`]).
+    fn planned(&mut self, kind: CscType, t: f64, length: f64) -> Result<Option<CscPath>, Stopped> {
+        let path = self.plan(t)?.and_then(|plan| plan.path(kind).copied());
+        Ok(path.filter(|p| self.arrives(p, t, length)))
     }
 
     /// The full plan at `T = t`.
@@ -448,8 +456,8 @@ impl Search<'_> {
                     }
                     // The type appears (or the virtual goal leaves 4 r_v) already past its zero
                     // at `t`: F may be positive just after the edge, so look there, along the
-                    // branch of the root at `t` carried back (a zero found must be the type's
-                    // shortest root there, by a full plan; where none is, the scan goes on).
+                    // branch of the root at `t` carried back (a zero found is checked as any
+                    // other, `Search::refine_carried`; where none is, the scan goes on).
                     (None, Some((fb, rb))) if fb <= 0.0 => match t_before {
                         Some(ta) => self.after_appearing(kind, ta, (t, fb, rb))?,
                         None => None,
@@ -458,8 +466,8 @@ impl Search<'_> {
                     // branch did not reach `t`, or, at a full plan, `F` rose, which along a
                     // branch it seldom does: `L` changes at about the virtual goal's speed
                     // `|w| < V`), and `F` is positive at both: it may reach zero on that branch
-                    // just before the branch ends, so look there, along it (a zero found must be
-                    // the type's shortest root there, by a full plan; where none is, the scan
+                    // just before the branch ends, so look there, along it (a zero found is
+                    // checked as any other, `Search::refine_carried`; where none is, the scan
                     // goes on).
                     (Some(a), Some((fb, _))) if a.1 > 0.0 && fb > 0.0 && (gone[k] || (full && fb > a.1)) => {
                         self.before_vanishing_carried(kind, a, t)?.flatten()
@@ -609,17 +617,9 @@ impl Search<'_> {
         let Some((t, _, carried)) = best.filter(|(t, ft, _)| ft.abs() <= JUMP_TOLERANCE * v * t) else {
             return Ok(None);
         };
-        let arrives = |p: &CscPath| {
-            (p.length - carried.length).abs() <= SAME_ROOT * carried.length
-                && (p.length - v * t).abs() <= JUMP_TOLERANCE * v * t
-        };
         if !self.carrying {
             // The scan of full plans: the type's shortest path at the zero, by a full plan.
-            return Ok(self
-                .plan(t)?
-                .and_then(|plan| plan.path(kind).copied())
-                .filter(arrives)
-                .map(|p| (t, p)));
+            return Ok(self.planned(kind, t, carried.length)?.map(|p| (t, p)));
         }
         let Some(problem) = self.virtual_problem(t) else { return Ok(None) };
         // No root of the type known at the scanned `T` on either side is shorter at the zero
@@ -634,7 +634,8 @@ impl Search<'_> {
         if shorter {
             return Ok(None);
         }
-        Ok(carried.path(&problem).filter(arrives).map(|p| (t, p)))
+        let path = carried.path(&target, &problem).filter(|p| self.arrives(p, t, carried.length));
+        Ok(path.map(|p| (t, p)))
     }
 }
 
