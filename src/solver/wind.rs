@@ -229,6 +229,11 @@ fn steps_over(problem: &Problem, v: f64, w: &Vector3<f64>) -> usize {
     (moves.ceil().min(MAX_SCAN_STEPS as f64) as usize).max(SCAN_STEPS)
 }
 
+/// Whether roots of one type `length` and `other` long are the same root ([`SAME_ROOT`]).
+fn same_root(length: f64, other: f64) -> bool {
+    (length - other).abs() <= SAME_ROOT * other
+}
+
 /// The shortest path of each type of `plan`.
 fn shortest(plan: &Plan) -> [Option<CscPath>; 4] {
     CscType::ALL.map(|kind| plan.path(kind).copied())
@@ -272,8 +277,7 @@ impl Search<'_> {
     /// Whether `path`, of a root `length` long at `T = t`, is that root (the lengths within
     /// [`SAME_ROOT`]) and arrives (`|F| <= ` [`JUMP_TOLERANCE`] `V T`).
     fn arrives(&self, path: &CscPath, t: f64, length: f64) -> bool {
-        (path.length - length).abs() <= SAME_ROOT * length
-            && (path.length - self.v * t).abs() <= JUMP_TOLERANCE * self.v * t
+        same_root(path.length, length) && (path.length - self.v * t).abs() <= JUMP_TOLERANCE * self.v * t
     }
 
     /// The full plan's shortest path of `kind` at `T = t`, where it is the root `length` long
@@ -585,7 +589,7 @@ impl Search<'_> {
             }
         }
         let planned = self.plan(ta)?.and_then(|plan| plan.path(kind).map(|p| p.length));
-        Ok(planned.is_some_and(|length| (length - ra.length).abs() <= SAME_ROOT * ra.length).then_some(None))
+        Ok(planned.is_some_and(|length| same_root(length, ra.length)).then_some(None))
     }
 
     /// The zero of `F` of `kind` between `a` (`F > 0`) and `b` (`F <= 0`), each `(T, F, root)`,
@@ -625,8 +629,10 @@ impl Search<'_> {
         // No root of the type known at the scanned `T` on either side is shorter at the zero
         // (the branch's own roots there, the bracket's ends, need not be carried to see it).
         let target = Target::new(&problem);
-        let same = |r: &Carried, end: &Carried| (r.length - end.length).abs() <= SAME_ROOT * end.length;
-        let mut others = self.known.iter().filter(|r| r.kind == kind && !same(r, &ra) && !same(r, &rb));
+        let mut others = self
+            .known
+            .iter()
+            .filter(|r| r.kind == kind && !same_root(r.length, ra.length) && !same_root(r.length, rb.length));
         let shorter = others.any(|known| {
             self.carried += 1;
             known.to(&target).is_some_and(|r| r.kind == kind && r.length < carried.length * (1.0 - SAME_ROOT))
