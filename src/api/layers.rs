@@ -56,7 +56,8 @@ pub(super) fn layered(router: Router, config: &AppConfig, metrics: Arc<Metrics>)
     let trace = TraceLayer::new_for_http()
         .make_span_with(move |req: &Request| {
             let path = req.uri().path();
-            if !log_probes && PROBES.contains(&path) {
+            // The span's fields are built only where a request's log line would be written.
+            if !tracing::enabled!(tracing::Level::INFO) || (!log_probes && PROBES.contains(&path)) {
                 return tracing::Span::none();
             }
             let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
@@ -140,7 +141,7 @@ where
         let (lifecycle, metrics) = (Arc::clone(&self.lifecycle), Arc::clone(&self.metrics));
         Box::pin(async move {
             let _in_flight = lifecycle.request();
-            let (route, method) = (metrics::route_label(req.uri().path()), req.method().clone());
+            let (route, method) = (metrics::Route::of(req.uri().path()), req.method().clone());
             let started = Instant::now();
             req.extensions_mut().insert(Arrival(started));
             let Ok(response) = inner.call(req).await;
@@ -208,8 +209,47 @@ impl Default for RequestIds {
 }
 
 impl MakeRequestId for RequestIds {
+    /// `{prefix:016x}-{n:08x}`, written without the formatting machinery (a sixth of a
+    /// `/healthz` request's instructions went to `format!` here).
     fn make_request_id<B>(&mut self, _: &axum::http::Request<B>) -> Option<RequestId> {
         let n = self.next.fetch_add(1, Ordering::Relaxed);
-        HeaderValue::from_str(&format!("{:016x}-{n:08x}", self.prefix)).ok().map(RequestId::new)
+        let mut id = [0u8; 33];
+        hex(&mut id[..16], self.prefix);
+        id[16] = b'-';
+        // At least 8 digits, as `{n:08x}`, and as many more as `n` has.
+        let digits = (16 - n.leading_zeros() as usize / 4).max(8);
+        hex(&mut id[17..17 + digits], n);
+        HeaderValue::from_bytes(&id[..17 + digits]).ok().map(RequestId::new)
+    }
+}
+
+/// The last `out.len()` hexadecimal digits of `n`, lower case, into `out`.
+fn hex(out: &mut [u8], mut n: u64) {
+    for digit in out.iter_mut().rev() {
+        *digit = b"0123456789abcdef"[(n & 0xf) as usize];
+        n >>= 4;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The generated ids are those of `format!("{prefix:016x}-{n:08x}")`, however many digits the
+    /// counter has.
+    #[test]
+    fn request_ids_are_the_prefix_and_the_counter_in_hexadecimal() {
+        let request = axum::http::Request::new(());
+        for (prefix, n) in
+            [(0, 0), (0x0123_4567_89ab_cdef, 1), (u64::MAX, 0xffff_ffff), (7, 1 << 32), (1, u64::MAX)]
+        {
+            let mut ids = RequestIds { prefix, next: Arc::new(AtomicU64::new(n)) };
+            let id = ids.make_request_id(&request).expect("an id");
+            assert_eq!(
+                id.header_value().to_str().unwrap(),
+                format!("{prefix:016x}-{n:08x}"),
+                "counter {n:#x}"
+            );
+        }
     }
 }

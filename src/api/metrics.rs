@@ -17,7 +17,7 @@ use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
 use prometheus_client::registry::{Registry, Unit};
 
 use crate::lifecycle::Lifecycle;
-use crate::solver::{Candidate, NoSolution, Plan};
+use crate::solver::{Candidate, CscType, NoSolution, Plan};
 
 /// The content type Prometheus asks for and gets.
 pub const CONTENT_TYPE: &str = "application/openmetrics-text; version=1.0.0; charset=utf-8";
@@ -56,17 +56,37 @@ struct ProblemLabels {
 
 type HistogramFamily<L> = Family<L, Histogram, fn() -> Histogram>;
 
+/// Why a type has no path, as its `reason` label, in the order of [`reason_index`].
+const REASONS: [&str; 3] = ["no-root", "unverified", "no-arrival"];
+
+/// The index of `why` in [`REASONS`].
+fn reason_index(why: &NoSolution) -> usize {
+    match why {
+        NoSolution::NoRoot => 0,
+        NoSolution::Unverified(_) => 1,
+        NoSolution::NoArrival => 2,
+    }
+}
+
 /// Every metric the service exports, and the registry that renders them.
+///
+/// The series whose labels are closed sets known up front (the latency of each route, the
+/// candidates of each type and reason) are made when the metrics are, and each request updates
+/// its own directly: no label hashing or family lock on the request path, and every series is
+/// exported from the start, at 0 until counted.
 #[derive(Debug)]
 pub struct Metrics {
     registry: Registry,
     requests: Family<RequestLabels, Counter>,
-    latency: HistogramFamily<RouteLabels>,
+    /// The request-duration histogram of each of [`ROUTES`], by index.
+    latency: Vec<Histogram>,
     in_flight: Gauge,
     problems: Family<ProblemLabels, Counter>,
     plan_seconds: Histogram,
-    found: Family<TypeLabels, Counter>,
-    not_found: Family<NotFoundLabels, Counter>,
+    /// By [`CscType::index`].
+    found: [Counter; 4],
+    /// By [`CscType::index`], then [`reason_index`].
+    not_found: [[Counter; 3]; 4],
     mission_plans: HistogramFamily<RouteLabels>,
     log_lines_dropped: Counter,
     /// Where the dropped-line count is read at each scrape (the log writer's own counter).
@@ -94,13 +114,17 @@ impl Metrics {
             "HTTP requests by matched route, method and status",
             requests.clone(),
         );
-        let latency = HistogramFamily::new_with_constructor(latency_histogram as fn() -> Histogram);
+        let latency_family = HistogramFamily::new_with_constructor(latency_histogram as fn() -> Histogram);
         registry.register_with_unit(
             "http_request_duration",
             "Time from request to response head, by matched route",
             Unit::Seconds,
-            latency.clone(),
+            latency_family.clone(),
         );
+        let latency = ROUTES
+            .iter()
+            .map(|&route| latency_family.get_or_create(&RouteLabels { route }).clone())
+            .collect();
         let in_flight = Gauge::default();
         registry.register("http_requests_in_flight", "Requests being handled now", in_flight.clone());
         let problems = Family::default();
@@ -116,14 +140,25 @@ impl Metrics {
             Unit::Seconds,
             plan_seconds.clone(),
         );
-        let found = Family::default();
-        registry.register("solver_candidates_found", "Candidates found, by type, in /v1/plan", found.clone());
-        let not_found = Family::default();
+        let found_family = Family::<TypeLabels, Counter>::default();
+        registry.register(
+            "solver_candidates_found",
+            "Candidates found, by type, in /v1/plan",
+            found_family.clone(),
+        );
+        let not_found_family = Family::<NotFoundLabels, Counter>::default();
         registry.register(
             "solver_candidates_not_found",
-            "Candidates with no path, by type and reason (no-root, unverified), in /v1/plan",
-            not_found.clone(),
+            "Candidates with no path, by type and reason (no-root, unverified, no-arrival), in /v1/plan",
+            not_found_family.clone(),
         );
+        let found =
+            CscType::ALL.map(|kind| found_family.get_or_create(&TypeLabels { r#type: kind.id() }).clone());
+        let not_found = CscType::ALL.map(|kind| {
+            REASONS.map(|reason| {
+                not_found_family.get_or_create(&NotFoundLabels { r#type: kind.id(), reason }).clone()
+            })
+        });
         let mission_plans = HistogramFamily::new_with_constructor(plans_histogram as fn() -> Histogram);
         registry.register(
             "mission_plans",
@@ -156,17 +191,10 @@ impl Metrics {
     pub fn observe_plan(&self, plan: &Plan, solve: Duration) {
         self.plan_seconds.observe(solve.as_secs_f64());
         for candidate in &plan.candidates {
-            let r#type = candidate.kind().id();
+            let kind = candidate.kind().index();
             match candidate {
-                Candidate::Found(_) => self.found.get_or_create(&TypeLabels { r#type }).inc(),
-                Candidate::NotFound(_, why) => {
-                    let reason = match why {
-                        NoSolution::NoRoot => "no-root",
-                        NoSolution::Unverified(_) => "unverified",
-                        NoSolution::NoArrival => "no-arrival",
-                    };
-                    self.not_found.get_or_create(&NotFoundLabels { r#type, reason }).inc()
-                }
+                Candidate::Found(_) => self.found[kind].inc(),
+                Candidate::NotFound(_, why) => self.not_found[kind][reason_index(why)].inc(),
             };
         }
     }
@@ -195,13 +223,14 @@ impl Metrics {
     /// its problem type (the [`ProblemKind`] its body was made with).
     pub fn observe_request(
         &self,
-        route: &'static str,
+        route: Route,
         method: &'static str,
         response: &Response,
         elapsed: Duration,
     ) {
         let status = response.status().as_u16();
-        self.latency.get_or_create(&RouteLabels { route }).observe(elapsed.as_secs_f64());
+        self.latency[route.0].observe(elapsed.as_secs_f64());
+        let route = route.label();
         self.requests.get_or_create(&RequestLabels { route, method, status }).inc();
         if let Some(ProblemKind(problem)) = response.extensions().get::<ProblemKind>() {
             self.problems.get_or_create(&ProblemLabels { problem }).inc();
@@ -227,29 +256,53 @@ pub fn method_label(method: &axum::http::Method) -> &'static str {
     KNOWN.iter().find(|(m, _)| m == method).map_or("other", |(_, name)| name)
 }
 
-/// The label of a request's path: one of the service's own routes (the viewer's and the docs'
-/// pages each under one label), or `unmatched`, so the set is closed. The service's routes have
-/// no parameters, so the path names its route as the router's match would.
-pub fn route_label(path: &str) -> &'static str {
-    const ROUTES: [&str; 8] = [
-        "/v1/plan",
-        "/v1/route",
-        "/v1/table",
-        "/v1/trip",
-        "/healthz",
-        "/readyz",
-        "/metrics",
-        "/openapi.json",
-    ];
-    let under =
-        |prefix: &str| path.strip_prefix(prefix).is_some_and(|rest| rest.is_empty() || rest.starts_with('/'));
-    if under("/viewer") {
-        "/viewer"
-    } else if under("/docs") {
-        "/docs"
-    } else {
-        ROUTES.iter().find(|r| **r == path).copied().unwrap_or("unmatched")
+/// The route labels: the service's own routes, the viewer's and the docs' pages (each under one
+/// label), and `unmatched` last.
+const ROUTES: [&str; 11] = [
+    "/v1/plan",
+    "/v1/route",
+    "/v1/table",
+    "/v1/trip",
+    "/healthz",
+    "/readyz",
+    "/metrics",
+    "/openapi.json",
+    "/viewer",
+    "/docs",
+    "unmatched",
+];
+
+/// A request's route, as an index into [`ROUTES`]: the label set is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Route(usize);
+
+impl Route {
+    /// The route of a request's path: one of the service's own routes (the viewer's and the
+    /// docs' pages each as one), or `unmatched`. The service's routes have no parameters, so the
+    /// path names its route as the router's match would.
+    pub fn of(path: &str) -> Self {
+        let under = |prefix: &str| {
+            path.strip_prefix(prefix).is_some_and(|rest| rest.is_empty() || rest.starts_with('/'))
+        };
+        let label = if under("/viewer") {
+            "/viewer"
+        } else if under("/docs") {
+            "/docs"
+        } else {
+            path
+        };
+        Self(ROUTES[..ROUTES.len() - 1].iter().position(|r| *r == label).unwrap_or(ROUTES.len() - 1))
     }
+
+    /// Its label in `/metrics`.
+    pub fn label(self) -> &'static str {
+        ROUTES[self.0]
+    }
+}
+
+/// The label of a request's path ([`Route::of`]).
+pub fn route_label(path: &str) -> &'static str {
+    Route::of(path).label()
 }
 
 /// The `/metrics` response.

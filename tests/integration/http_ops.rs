@@ -50,6 +50,13 @@ async fn metrics_count_requests_by_route_and_status_plans_and_problems() {
     for (name, labels, want) in expect {
         assert_eq!(sample(text, name, labels), want, "{name}{{{labels}}} in:\n{text}");
     }
+    // The series of closed label sets are there before anything is counted in them.
+    for series in [
+        r#"csc3d_solver_candidates_not_found_total{type="CSC4",reason="no-arrival"} 0"#,
+        r#"csc3d_http_request_duration_seconds_count{route="/v1/trip"} 0"#,
+    ] {
+        assert!(text.lines().any(|line| line == series), "{series} in:\n{text}");
+    }
     assert!(text.ends_with("# EOF\n"), "OpenMetrics ends with # EOF");
     assert!(!text.contains("/no/such/path"), "raw paths never become labels");
     assert!(!text.contains("FROBNICATE"), "invented methods never become labels");
