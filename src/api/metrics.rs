@@ -79,7 +79,7 @@ pub struct Metrics {
     registry: Registry,
     requests: Family<RequestLabels, Counter>,
     /// The request-duration histogram of each of [`ROUTES`], by index.
-    latency: Vec<Histogram>,
+    latency: [Histogram; ROUTES.len()],
     in_flight: Gauge,
     problems: Family<ProblemLabels, Counter>,
     plan_seconds: Histogram,
@@ -121,10 +121,7 @@ impl Metrics {
             Unit::Seconds,
             latency_family.clone(),
         );
-        let latency = ROUTES
-            .iter()
-            .map(|&route| latency_family.get_or_create(&RouteLabels { route }).clone())
-            .collect();
+        let latency = ROUTES.map(|route| latency_family.get_or_create(&RouteLabels { route }).clone());
         let in_flight = Gauge::default();
         registry.register("http_requests_in_flight", "Requests being handled now", in_flight.clone());
         let problems = Family::default();
