@@ -219,11 +219,12 @@ fn bracket(problem: &Problem, v: f64, w: &Vector3<f64>) -> (f64, f64) {
 /// last zero, a few `r_v` of the goal's movement, so the count costs little beyond the
 /// bracket's minimum.
 pub fn scan_steps(problem: &Problem, wind: &Wind) -> usize {
-    steps_over(problem, wind.airspeed(), &wind.velocity())
+    let w = wind.velocity();
+    steps_over(problem, &w, bracket(problem, wind.airspeed(), &w))
 }
 
-fn steps_over(problem: &Problem, v: f64, w: &Vector3<f64>) -> usize {
-    let (t_lo, t_hi) = bracket(problem, v, w);
+/// [`scan_steps`] over the bracket `(t_lo, t_hi)` of `problem` in a wind `w`.
+fn steps_over(problem: &Problem, w: &Vector3<f64>, (t_lo, t_hi): (f64, f64)) -> usize {
     let moves = w.norm() * (t_hi - t_lo) / (GOAL_STEP * problem.vehicle().vertical_radius());
     // No wind moves the goal by 0; `as` saturates.
     (moves.ceil().min(MAX_SCAN_STEPS as f64) as usize).max(SCAN_STEPS)
@@ -324,7 +325,7 @@ impl Search<'_> {
         // (V^2 - w^2) T^2 + 2 (D . w) T - |D|^2 = 0, its positive root.
         let (a, b) = (v * v - w.norm_squared(), d.dot(&w));
         let t_min = distance * distance / (b + (b * b + a * distance * distance).sqrt());
-        let steps = steps_over(self.problem, v, &w);
+        let steps = steps_over(self.problem, &w, (t_lo, t_hi));
         let step = (t_hi - t_lo) / steps as f64;
         let first = (((t_min - t_lo) / step).floor() as usize).saturating_sub(1).min(steps);
         (first..=steps).map(move |i| t_lo + (t_hi - t_lo) * i as f64 / steps as f64)
