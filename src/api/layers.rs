@@ -1,6 +1,6 @@
 //! The middleware every request passes: a request id (a client's, if usable, else a generated
 //! one), tracing, the in-flight count, CORS when configured, metrics, the net that gives every bare
-//! error response its problem body, catch-panic, the timeout and the body limit.
+//! error response its problem body, the timeout, catch-panic and the body limit.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -21,7 +21,6 @@ use tower::{Service, ServiceBuilder};
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::request_id::{MakeRequestId, PropagateRequestIdLayer, RequestId, SetRequestIdLayer};
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 use super::error::{ApiError, PROBLEM_JSON};
@@ -86,9 +85,9 @@ pub(super) fn layered(router: Router, config: &AppConfig, metrics: Arc<Metrics>)
             inner,
             lifecycle: Arc::clone(&config.lifecycle),
             metrics: Arc::clone(&metrics),
+            timeout: config.request_timeout,
         })
         .layer(CatchPanicLayer::custom(panic_response))
-        .layer(TimeoutLayer::with_status_code(StatusCode::SERVICE_UNAVAILABLE, config.request_timeout))
         .layer(Extension(BodyLimit(config.body_limit)))
         .layer(DefaultBodyLimit::max(config.body_limit))
         .service(router);
@@ -109,14 +108,21 @@ fn drop_unusable_request_id(mut req: Request) -> Request {
 
 /// The service around each request that the rest of the app relies on: it notes when the request
 /// arrived ([`Arrival`], where its deadline counts from), counts it in flight (for the shutdown's
-/// report), gives any bare error response from below its problem body
-/// ([`problem_for_bare_error`]), and counts and times the request in `/metrics` by route, method,
-/// status and problem type.
+/// report), answers a bare 503 once `timeout` has passed since the arrival (dropping the work
+/// below, which stops a solve or a pool job), gives any bare error response from below its problem
+/// body ([`problem_for_bare_error`]), and counts and times the request in `/metrics` by route,
+/// method, status and problem type.
+///
+/// The timeout polls the request first and arms its timer only when the request is not answered
+/// at once: a plan answered in its first poll never touches tokio's timer wheel. tower-http's
+/// `TimeoutLayer` arms it before the first poll, so that every request inserted an entry into the
+/// wheel, removed it again, and woke the thread parked on the I/O driver to reset its wake-up.
 #[derive(Clone)]
 struct Observe<S> {
     inner: S,
     lifecycle: Arc<Lifecycle>,
     metrics: Arc<Metrics>,
+    timeout: Duration,
 }
 
 impl<S, B> Service<Request> for Observe<S>
@@ -138,14 +144,25 @@ where
         // The service that was made ready takes the request; a clone stays for the next one.
         let ready = self.inner.clone();
         let mut inner = std::mem::replace(&mut self.inner, ready);
-        let (lifecycle, metrics) = (Arc::clone(&self.lifecycle), Arc::clone(&self.metrics));
+        let (lifecycle, metrics, timeout) =
+            (Arc::clone(&self.lifecycle), Arc::clone(&self.metrics), self.timeout);
         Box::pin(async move {
             let _in_flight = lifecycle.request();
             let (route, method) = (metrics::Route::of(req.uri().path()), req.method().clone());
             let started = Instant::now();
             req.extensions_mut().insert(Arrival(started));
-            let Ok(response) = inner.call(req).await;
-            let response = problem_for_bare_error(response.map(Body::new), &method);
+            let call = inner.call(req);
+            let response = match started.checked_add(timeout) {
+                Some(at) => match tokio::time::timeout_at(at.into(), call).await {
+                    Ok(Ok(response)) => response.map(Body::new),
+                    Err(_) => StatusCode::SERVICE_UNAVAILABLE.into_response(),
+                },
+                None => {
+                    let Ok(response) = call.await;
+                    response.map(Body::new)
+                }
+            };
+            let response = problem_for_bare_error(response, &method);
             metrics.observe_request(route, metrics::method_label(&method), &response, started.elapsed());
             Ok(response)
         })

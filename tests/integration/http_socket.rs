@@ -215,6 +215,38 @@ async fn a_client_that_writes_its_whole_body_first_reads_the_early_answer() {
     }
 }
 
+/// The request timeout counts from the request's head: a body that stops halfway is answered
+/// with the timeout's 503 problem once the timeout has passed, not held until the client gives up.
+/// (A request answered in its first poll never arms the timer; this one cannot be.)
+#[tokio::test]
+async fn a_body_that_stops_halfway_is_answered_at_the_timeout() {
+    let timeout = Duration::from_millis(200);
+    let config = AppConfig { request_timeout: timeout, ..AppConfig::default() };
+    let (addr, _stop, _task) = serve_with(config, ServerConfig::default()).await;
+    let body = figure4().to_string();
+    let head = format!(
+        "POST /v1/plan HTTP/1.1\r\nHost: test\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n",
+        body.len()
+    );
+    let mut stream = TcpStream::connect(addr).await.unwrap();
+    let sent = Instant::now();
+    stream.write_all(head.as_bytes()).await.unwrap();
+    stream.write_all(&body.as_bytes()[..body.len() / 2]).await.unwrap();
+    let mut response = vec![0u8; 4096];
+    let read = tokio::time::timeout(Duration::from_secs(5), stream.read(&mut response))
+        .await
+        .expect("an answer within 5 s")
+        .unwrap();
+    let waited = sent.elapsed();
+    let text = String::from_utf8_lossy(&response[..read]);
+    assert!(text.starts_with("HTTP/1.1 503"), "expected the timeout's 503, got {text:.300}");
+    assert!(text.contains("/problems/timeout"), "503 without the timeout's problem: {text:.400}");
+    assert!(
+        waited >= timeout && waited < timeout + Duration::from_secs(2),
+        "answered after {waited:?}, with a timeout of {timeout:?}"
+    );
+}
+
 /// A client that keeps sending after an early answer and never reads is let go within the
 /// lingering close's bounds: here 0.3 s and 1 MiB.
 #[tokio::test]
