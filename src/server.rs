@@ -17,7 +17,9 @@
 //!   leave, then accepting stops (the connections already in the kernel's accept queue are still
 //!   taken and served: closing the listener would reset them), idle connections close (one that
 //!   has sent nothing yet gets half a second for its request), in-flight requests finish, and
-//!   after `shutdown_grace` whatever is left is dropped and counted.
+//!   after `shutdown_grace` whatever is left is dropped and counted;
+//! - a connection that wakes itself while being polled (hyper's body channel does, once or twice
+//!   a request) is polled again at once rather than rescheduled ([`self_wakes`]).
 
 use std::future::Future;
 use std::io::IoSlice;
@@ -39,6 +41,9 @@ use tokio::task::JoinSet;
 
 pub use crate::lifecycle::{InFlight, Lifecycle};
 use crate::problem;
+use self_wakes::SelfWakes;
+
+mod self_wakes;
 
 /// Default time a request head may take to arrive, and that an idle keep-alive connection stays open.
 pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(10);
@@ -218,11 +223,11 @@ fn spawn_connection(
     let io = ServedStream::new(stream, linger);
     let heard = Arc::clone(&io.heard);
     let connection = http.serve_connection(TokioIo::new(io), TowerToHyperService::new(app.clone()));
+    let mut connection = SelfWakes::new(connection);
     connections.spawn(async move {
         let _slot = slot;
-        tokio::pin!(connection);
         tokio::select! {
-            _ = connection.as_mut() => return,
+            _ = &mut connection => return,
             _ = closing.wait_for(|&c| c) => {}
         }
         // hyper closes a connection that has read nothing yet at once on graceful shutdown; one
@@ -230,12 +235,12 @@ fn spawn_connection(
         let mut waited = Duration::ZERO;
         while !heard.load(Ordering::Relaxed) && waited < FIRST_REQUEST_GRACE {
             tokio::select! {
-                _ = connection.as_mut() => return,
+                _ = &mut connection => return,
                 () = tokio::time::sleep(Duration::from_millis(10)) => waited += Duration::from_millis(10),
             }
         }
         // Closes the connection once idle; a request in flight finishes first.
-        connection.as_mut().graceful_shutdown();
+        connection.inner().graceful_shutdown();
         let _ = connection.await;
     });
 }
