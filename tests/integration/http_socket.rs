@@ -232,13 +232,24 @@ async fn a_body_that_stops_halfway_is_answered_at_the_timeout() {
     let sent = Instant::now();
     stream.write_all(head.as_bytes()).await.unwrap();
     stream.write_all(&body.as_bytes()[..body.len() / 2]).await.unwrap();
-    let mut response = vec![0u8; 4096];
-    let read = tokio::time::timeout(Duration::from_secs(5), stream.read(&mut response))
-        .await
-        .expect("an answer within 5 s")
-        .unwrap();
-    let waited = sent.elapsed();
-    let text = String::from_utf8_lossy(&response[..read]);
+    // The answer's first bytes time it; the rest is read until the problem's type is in (the
+    // head and the body may come in separate reads) or the server closes.
+    let mut response = Vec::new();
+    let mut chunk = [0u8; 4096];
+    let mut waited = None;
+    while !String::from_utf8_lossy(&response).contains("/problems/timeout") {
+        let read = tokio::time::timeout(Duration::from_secs(5), stream.read(&mut chunk))
+            .await
+            .expect("an answer within 5 s")
+            .unwrap();
+        waited.get_or_insert_with(|| sent.elapsed());
+        if read == 0 {
+            break;
+        }
+        response.extend_from_slice(&chunk[..read]);
+    }
+    let waited = waited.expect("read at least once");
+    let text = String::from_utf8_lossy(&response);
     assert!(text.starts_with("HTTP/1.1 503"), "expected the timeout's 503, got {text:.300}");
     assert!(text.contains("/problems/timeout"), "503 without the timeout's problem: {text:.400}");
     assert!(
