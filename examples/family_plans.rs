@@ -7,7 +7,8 @@
 //! ```
 //!
 //! The instructions per plan are the total over CASES, less a run with CASES = 0 (start-up and
-//! the generator). Families as in `seeding_stress`; `figure4` is the paper's example, and `fixture`
+//! the generator). It also prints how many iterations the found candidates' roots took (counts for
+//! 0, 1, ... and 12 or more). Families as in `seeding_stress`; `figure4` is the paper's example, and `fixture`
 //! the reference fixture's configurations in order, cycling (the cases of `plan/reference_mean`).
 
 #[path = "support/families.rs"]
@@ -36,9 +37,14 @@ fn main() {
             }
         })
         .collect();
-    let found: usize = problems
-        .iter()
-        .map(|p| plan(std::hint::black_box(p)).candidates.iter().filter(|c| c.path().is_some()).count())
-        .sum();
-    println!("{family}: {cases} plans, {found} candidates found");
+    // How many Newton iterations the found candidates' roots took from their seeds: 0, 1, ...,
+    // the last entry 12 or more.
+    let mut iterations = [0usize; 13];
+    for p in &problems {
+        for path in plan(std::hint::black_box(p)).candidates.iter().filter_map(|c| c.path()) {
+            iterations[path.iterations.min(12)] += 1;
+        }
+    }
+    let found: usize = iterations.iter().sum();
+    println!("{family}: {cases} plans, {found} candidates found, their iterations {iterations:?}");
 }

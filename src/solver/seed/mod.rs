@@ -34,7 +34,8 @@
 //! 3. [`merit`]: the four types' merits at those cells (where the processor has AVX2, stages 2
 //!    and 3 are one pass);
 //! 4. [`minima`]: which cells are local minima of which types;
-//! 5. [`pick`]: the best minima of each type as closure parameters of the forward problem, and
+//! 5. [`pick`]: the best minima of each type, each moved to the minimum of the quadratic through
+//!    its cell's merits and its neighbours', as closure parameters of the forward problem, and
 //!    the straight-line seeds ([`straight_line_seeds`]).
 //!
 //! The grid they share, its rows, columns and cell margins, is [`tables`]; the arcs from a

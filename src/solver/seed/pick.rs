@@ -1,6 +1,7 @@
 //! Stage 5: seeds from the local minima. For each type, the best minima of the merit (at most a
-//! cap of them, best first, ties to the earlier cell) become closure parameters of the forward
-//! problem, mapped back from the reversed charts where the search ran on the reversed problem; and
+//! cap of them, best first, ties to the earlier cell), each moved to the minimum of the quadratic
+//! through its cell and the eight around it, become closure parameters of the forward problem,
+//! mapped back from the reversed charts where the search ran on the reversed problem; and
 //! the straight-line seeds, where the cone is narrower than a grid cell or the problem is
 //! near-collinear.
 
@@ -60,14 +61,23 @@ impl Cone<'_> {
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
             for &(_, j, k) in found.iter().take(cap) {
                 let row = rows[j];
-                let beta = tables.azimuths[k];
-                let (n1, r1) = (self.normal(k), columns.radius[k]);
-                let x = v1 * row.ct + n1 * row.st;
-                let (d1, d2) = chords(frame, &x, row.st, row.ct, &n1, r1);
+                let (theta, beta, st, ct, n1, r1) = match self.refined(merit, t, j, k) {
+                    Some((du, dw)) => {
+                        let (st, ct) = turned(row.st, row.ct, du);
+                        let (sb, cb) = turned(tables.sin_b[k], tables.cos_b[k], dw);
+                        let n1 = frame.b1.e1 * cb + frame.b1.e2 * sb;
+                        (row.theta + du, tables.azimuths[k] + dw, st, ct, n1, self.radius_at(sb, cb))
+                    }
+                    None => {
+                        (row.theta, tables.azimuths[k], row.st, row.ct, self.normal(k), columns.radius[k])
+                    }
+                };
+                let x = v1 * ct + n1 * st;
+                let (d1, d2) = chords(frame, &x, st, ct, &n1, r1);
                 let (s1, s2) = TYPE_SIGN_VALUES[t];
                 let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
                 // In this chart the initial arc is known exactly; the final one follows from x.
-                let (a1, b1) = if *short1 { (row.theta, beta) } else { (TAU - row.theta, beta + PI) };
+                let (a1, b1) = if *short1 { (theta, beta) } else { (TAU - theta, beta + PI) };
                 let (target, p) = match chart {
                     Chart::Forward => {
                         let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
@@ -86,6 +96,75 @@ impl Cone<'_> {
             }
         }
     }
+}
+
+impl Cone<'_> {
+    /// Where within one cell of the local minimum `(j, k)` of type `t` the merit is least, as the
+    /// steps `(dt, db)` from the cell's polar angle and azimuth: the minimum of the quadratic
+    /// through the merits of the cell and its eight neighbours ([`quadratic_minimum`]). `None`
+    /// where a neighbour was not sampled (or `W` is behind it), where the row is the pole's or
+    /// the first or last one searched, or where the quadratic has no minimum within the cell's
+    /// neighbours.
+    ///
+    /// A root's merit is `sin^2` of an angle that grows linearly with the distance from it, so
+    /// near the root the merit is a quadratic form: the grid's cell is up to half a cell (three
+    /// degrees) off the root, the quadratic's minimum a fraction of that, and the polish takes
+    /// fewer iterations (BENCHMARKS.md, the log at this change).
+    fn refined(&self, merit: &[[f32; 4]], t: usize, j: usize, k: usize) -> Option<(f64, f64)> {
+        let Self { grid, tables, .. } = self;
+        if j < 2 || j + 1 >= grid.rows.len() {
+            return None;
+        }
+        let cols = grid.rows[j].width;
+        let beside = [(k + cols - 1) % cols, k, (k + 1) % cols];
+        let mut values = [[0.0; 3]; 3];
+        for (row, jj) in values.iter_mut().zip([j - 1, j, j + 1]) {
+            for (value, kk) in row.iter_mut().zip(beside) {
+                *value = f64::from(merit[grid.index(jj, kk)][t]);
+            }
+        }
+        let rows = &tables.rows;
+        let spacing = [rows[j].theta - rows[j - 1].theta, rows[j + 1].theta - rows[j].theta];
+        quadratic_minimum(&values, spacing, TAU / cols as f64)
+    }
+}
+
+/// The minimum `(du, dw)` of the quadratic in `(u, w)` through `values[i][l]`, the function at
+/// `u = (-below, 0, above)[i]` and `w = (-h, 0, h)[l]`, where the quadratic is convex and its
+/// minimum lies strictly inside that stencil; `None` otherwise (a value not finite included).
+///
+/// The gradient and the diagonal of the Hessian are the three-point differences along each axis
+/// through the centre (unequal steps in `u`, as the grid's rows are near the U-turn), and the cross
+/// term is the difference of the corners' differences: all exact for a quadratic.
+fn quadratic_minimum(values: &[[f64; 3]; 3], [below, above]: [f64; 2], h: f64) -> Option<(f64, f64)> {
+    let [[dl, dc, dr], [cl, c, cr], [ul, uc, ur]] = *values;
+    if !values.as_flattened().iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let (a, b) = (below, above);
+    let span = a * b * (a + b);
+    let gu = (a * a * uc - b * b * dc - (a * a - b * b) * c) / span;
+    let huu = 2.0 * (a * uc + b * dc - (a + b) * c) / span;
+    let gw = (cr - cl) / (2.0 * h);
+    let hww = (cr - 2.0 * c + cl) / (h * h);
+    let huw = ((ur - ul) - (dr - dl)) / (2.0 * h * (a + b));
+    let det = huu * hww - huw * huw;
+    if !(huu > 0.0 && det > 0.0) {
+        return None;
+    }
+    let du = (huw * gw - hww * gu) / det;
+    let dw = (huw * gu - huu * gw) / det;
+    (du > -a && du < b && dw.abs() < h).then_some((du, dw))
+}
+
+/// `sin` and `cos` of `angle + d` from those of `angle`, to fifth order in `d`: a refined seed
+/// moves by less than a cell, at most 0.14 radians, where this is within 5e-7 of libm's (the seed
+/// only has to be near its root) and costs a tenth of a libm call.
+#[inline(always)]
+fn turned(s: f64, c: f64, d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let (cos_d, sin_d) = (1.0 - 0.5 * d2 + d2 * d2 / 24.0, d * (1.0 - d2 / 6.0));
+    (s * cos_d + c * sin_d, c * cos_d - s * sin_d)
 }
 
 /// Seeds at the straight-line guess `x = D / |D|`, one per type, when the cone that can hold a
@@ -115,5 +194,59 @@ pub(crate) fn straight_line_seeds(
         let (a2, b2) = final_arc_params(&frame.b2, frame, &x, *short2);
         let l = (frame.d - d1 * s1 - d2 * s2).dot(&x);
         out[t].push(Seed { p: Params::new(a1, b1, a2, b2, l) });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A convex quadratic sampled on a stencil of unequal polar steps: its minimum, to rounding.
+    #[test]
+    fn the_quadratic_minimum_of_a_quadratic_is_its_minimum() {
+        let (below, above, h) = (0.09, 0.05, 0.13);
+        for (u0, w0, cross) in [(0.01, -0.02, 0.0), (-0.08, 0.12, 0.6), (0.049, 0.0, -0.9), (0.0, 0.0, 0.3)] {
+            let f = |u: f64, w: f64| {
+                let (du, dw) = (u - u0, w - w0);
+                1e-3 + 2.0 * du * du + 2.0 * cross * du * dw + 1.5 * dw * dw
+            };
+            let values = [-below, 0.0, above].map(|u| [-h, 0.0, h].map(|w| f(u, w)));
+            let (du, dw) = quadratic_minimum(&values, [below, above], h).expect("a minimum inside");
+            assert!(
+                (du - u0).abs() < 1e-12 && (dw - w0).abs() < 1e-12,
+                "minimum at ({u0}, {w0}), cross term {cross}: found ({du}, {dw})"
+            );
+        }
+    }
+
+    /// No minimum where the quadratic is not convex, where its minimum is outside the stencil, or
+    /// where a neighbour is infinite (not sampled, or `W` behind `x`).
+    #[test]
+    fn no_quadratic_minimum_outside_the_stencil_or_without_convexity() {
+        let (below, above, h) = (0.1, 0.1, 0.1);
+        let sample =
+            |f: &dyn Fn(f64, f64) -> f64| [-below, 0.0, above].map(|u| [-h, 0.0, h].map(|w| f(u, w)));
+        let saddle = sample(&|u, w| 1.0 + u * u - w * w);
+        let outside = sample(&|u, w| (u - 0.15) * (u - 0.15) + w * w);
+        let valley = sample(&|u, w| (u - w) * (u - w));
+        let mut unsampled = sample(&|u, w| u * u + w * w);
+        unsampled[2][0] = f64::INFINITY;
+        for (name, values) in
+            [("saddle", saddle), ("outside", outside), ("valley", valley), ("unsampled", unsampled)]
+        {
+            let found = quadratic_minimum(&values, [below, above], h);
+            assert_eq!(found, None, "{name}: {values:?}");
+        }
+    }
+
+    /// `turned` is the sine and cosine of the sum within 5e-7 for steps up to a cell.
+    #[test]
+    fn turned_is_the_sum_s_sine_and_cosine() {
+        for i in 0..=400 {
+            let (angle, d) = (f64::from(i) * 0.0157, -0.14 + f64::from(i % 29) * 0.01);
+            let (s, c) = turned(angle.sin(), angle.cos(), d);
+            let err = (s - (angle + d).sin()).abs().max((c - (angle + d).cos()).abs());
+            assert!(err < 5e-7, "angle {angle}, step {d}: error {err:e}");
+        }
     }
 }
