@@ -100,11 +100,11 @@ impl Cone<'_> {
 
 impl Cone<'_> {
     /// Where within one cell of the local minimum `(j, k)` of type `t` the merit is least, as the
-    /// steps `(dt, db)` from the cell's polar angle and azimuth: the minimum of the quadratic
+    /// steps `(du, dw)` from the cell's polar angle and azimuth: the minimum of the quadratic
     /// through the merits of the cell and its eight neighbours ([`quadratic_minimum`]). `None`
-    /// where a neighbour was not sampled (or `W` is behind it), where the row is the pole's or
-    /// the first or last one searched, or where the quadratic has no minimum within the cell's
-    /// neighbours.
+    /// where a neighbour was not sampled (or `W` is behind it), where the cell is in the pole's
+    /// row, the row after it or the last row searched, or where the quadratic has no minimum
+    /// within the cell's neighbours.
     ///
     /// A root's merit is `sin^2` of an angle that grows linearly with the distance from it, so
     /// near the root the merit is a quadratic form: the grid's cell is up to half a cell (three
@@ -134,7 +134,7 @@ impl Cone<'_> {
 /// minimum lies strictly inside that stencil; `None` otherwise (a value not finite included).
 ///
 /// The gradient and the diagonal of the Hessian are the three-point differences along each axis
-/// through the centre (unequal steps in `u`, as the grid's rows are near the U-turn), and the cross
+/// through the centre (unequal steps in `u`, as the grid's rows are in the U-turn cap), and the cross
 /// term is the difference of the corners' differences: all exact for a quadratic.
 fn quadratic_minimum(values: &[[f64; 3]; 3], [below, above]: [f64; 2], h: f64) -> Option<(f64, f64)> {
     let [[dl, dc, dr], [cl, c, cr], [ul, uc, ur]] = *values;
@@ -157,7 +157,7 @@ fn quadratic_minimum(values: &[[f64; 3]; 3], [below, above]: [f64; 2], h: f64) -
     (du > -a && du < b && dw.abs() < h).then_some((du, dw))
 }
 
-/// `sin` and `cos` of `angle + d` from those of `angle`, to fifth order in `d`: a refined seed
+/// `sin` and `cos` of `angle + d` from those of `angle`, by their series to `d^4`: a refined seed
 /// moves by less than a cell, at most 0.14 radians, where this is within 5e-7 of libm's (the seed
 /// only has to be near its root) and costs a tenth of a libm call.
 #[inline(always)]
