@@ -150,9 +150,10 @@ where
             let _in_flight = lifecycle.request();
             let (route, method) = (metrics::Route::of(req.uri().path()), req.method().clone());
             let started = Instant::now();
-            req.extensions_mut().insert(Arrival(started));
+            let arrival = Arrival(started);
+            req.extensions_mut().insert(arrival);
             let call = inner.call(req);
-            let response = match started.checked_add(timeout) {
+            let response = match arrival.expiry(timeout) {
                 Some(at) => match tokio::time::timeout_at(at.into(), call).await {
                     Ok(Ok(response)) => response.map(Body::new),
                     Err(_) => StatusCode::SERVICE_UNAVAILABLE.into_response(),

@@ -185,6 +185,15 @@ struct AppState {
 #[derive(Debug, Clone, Copy)]
 pub struct Arrival(pub std::time::Instant);
 
+impl Arrival {
+    /// When a request that arrived then is out of time with `timeout`: the instant both the
+    /// middleware's timeout and the work's deadline use. `None` past what `Instant` can hold (no
+    /// timeout).
+    pub fn expiry(self, timeout: std::time::Duration) -> Option<std::time::Instant> {
+        self.0.checked_add(timeout)
+    }
+}
+
 /// Which lane of the compute pool a job runs on.
 #[derive(Debug, Clone, Copy)]
 enum Lane {
@@ -199,7 +208,7 @@ impl AppState {
     /// timeout layer counts, so the work stops when the request's time is up, not a timeout
     /// after the handler began.
     fn deadline(&self, arrival: Arrival) -> Deadline {
-        arrival.0.checked_add(self.request_timeout).map_or_else(Deadline::never, Deadline::at)
+        arrival.expiry(self.request_timeout).map_or_else(Deadline::never, Deadline::at)
     }
 
     async fn compute<T, F>(&self, lane: Lane, arrival: Arrival, job: F) -> Result<T, ApiError>

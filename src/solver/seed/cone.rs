@@ -61,7 +61,12 @@ impl<'a> Cone<'a> {
 
     /// The in-plane normal `n(b) = cos b e1 + sin b e2` of column `c`.
     pub(super) fn normal(&self, c: usize) -> Vector3<f64> {
-        let (sb, cb) = (self.tables.sin_b[c], self.tables.cos_b[c]);
+        self.normal_at(self.tables.sin_b[c], self.tables.cos_b[c])
+    }
+
+    /// The in-plane normal `n(b)` of the plane angle with `sin b = sb` and `cos b = cb`.
+    #[inline(always)]
+    pub(super) fn normal_at(&self, sb: f64, cb: f64) -> Vector3<f64> {
         self.frame.b1.e1 * cb + self.frame.b1.e2 * sb
     }
 

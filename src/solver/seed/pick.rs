@@ -11,6 +11,7 @@ use super::super::geometry::{Frame, Params};
 use super::arcs::{chords, final_arc_params, initial_arc_params, seed_angle_of, short_arc_from_tangent};
 use super::cone::Cone;
 use super::options::SeedOptions;
+use super::tables::column;
 use super::{Chart, Scratch, Seed, TYPE_SIGN_VALUES, TYPE_SIGNS, type_index};
 
 impl Cone<'_> {
@@ -65,7 +66,7 @@ impl Cone<'_> {
                     Some((du, dw)) => {
                         let (st, ct) = turned(row.st, row.ct, du);
                         let (sb, cb) = turned(tables.sin_b[k], tables.cos_b[k], dw);
-                        let n1 = frame.b1.e1 * cb + frame.b1.e2 * sb;
+                        let n1 = self.normal_at(sb, cb);
                         (row.theta + du, tables.azimuths[k] + dw, st, ct, n1, self.radius_at(sb, cb))
                     }
                     None => {
@@ -96,9 +97,7 @@ impl Cone<'_> {
             }
         }
     }
-}
 
-impl Cone<'_> {
     /// Where within one cell of the local minimum `(j, k)` of type `t` the merit is least, as the
     /// steps `(du, dw)` from the cell's polar angle and azimuth: the minimum of the quadratic
     /// through the merits of the cell and its eight neighbours ([`quadratic_minimum`]). `None`
@@ -116,7 +115,7 @@ impl Cone<'_> {
             return None;
         }
         let cols = grid.rows[j].width;
-        let beside = [(k + cols - 1) % cols, k, (k + 1) % cols];
+        let beside = [column(k + cols - 1, cols), k, column(k + 1, cols)];
         let mut values = [[0.0; 3]; 3];
         for (row, jj) in values.iter_mut().zip([j - 1, j, j + 1]) {
             for (value, kk) in row.iter_mut().zip(beside) {
