@@ -103,6 +103,7 @@ fn main() {
         polar_rows: reference.polar_rows * scale,
         azimuth_columns: reference.azimuth_columns * scale,
         cap_rows: reference.cap_rows * scale,
+        reversed_cap_rows: reference.reversed_cap_rows * scale,
         ..reference
     };
     let families: Vec<&str> = if family == "all" { FAMILIES.to_vec() } else { vec![family.as_str()] };

@@ -338,6 +338,7 @@ fn ill_conditioned_roots_have_the_same_length_from_any_search() {
             polar_rows: d.polar_rows * scale,
             azimuth_columns: d.azimuth_columns * scale,
             cap_rows: d.cap_rows * scale,
+            reversed_cap_rows: d.reversed_cap_rows * scale,
             ..d
         };
         let reference = plan_with(&p, &options);
@@ -394,8 +395,13 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
     // behind, nearly straight): the collinear continuum of roots breaks up into isolated roots in
     // narrow valleys, which the solver's seeds follow with geodesic acceleration. The reference
     // is twice as dense again as the other tests' (SeedOptions::near_collinear).
-    let reference =
-        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
+    let reference = SeedOptions {
+        polar_rows: 192,
+        azimuth_columns: 256,
+        cap_rows: 32,
+        reversed_cap_rows: 32,
+        ..SeedOptions::near_collinear()
+    };
     let mut rng = Rng(11);
     for i in 0..25 {
         let vehicle = rng.vehicle();
@@ -424,8 +430,13 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
 /// The default search finds every type that a search with 32 times its cells
 /// (`SeedOptions::near_collinear` at twice its density) finds, and a root no longer than it.
 fn assert_agrees_with_a_twice_denser_search(p: &Problem, ours: &Plan, label: &str) {
-    let reference =
-        SeedOptions { polar_rows: 192, azimuth_columns: 256, cap_rows: 32, ..SeedOptions::near_collinear() };
+    let reference = SeedOptions {
+        polar_rows: 192,
+        azimuth_columns: 256,
+        cap_rows: 32,
+        reversed_cap_rows: 32,
+        ..SeedOptions::near_collinear()
+    };
     assert_agrees_with(p, ours, &reference, label);
 }
 

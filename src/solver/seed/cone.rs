@@ -43,7 +43,7 @@ impl<'a> Cone<'a> {
         let rows = &tables.rows;
         let (first_row, last_row) = match chart {
             Chart::Forward => (0, rows.len() - 1),
-            Chart::ReversedCap => (tables.cap_start, rows.len() - 1),
+            Chart::ReversedCap => (tables.reversed_cap_start, rows.len() - 1),
             Chart::ReversedLoopCap => (0, tables.loop_cap_end),
         };
         let dist = frame.d.norm();

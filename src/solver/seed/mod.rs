@@ -75,8 +75,8 @@ const TYPE_SIGN_VALUES: [(f64, f64); 4] = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0),
 pub(crate) enum Chart {
     /// The whole sphere about `v1` of the forward problem.
     Forward,
-    /// The cap of the reversed problem's polar rows nearest its U-turn (`x` near `-v2`), mapped
-    /// back to forward parameters.
+    /// The reversed problem's polar rows nearest its U-turn (`x` near `-v2`,
+    /// [`SeedOptions::reversed_cap_rows`]), mapped back to forward parameters.
     ReversedCap,
     /// The cap of the reversed problem's polar rows nearest its pole (`x` near `v2`, where a long
     /// final arc is almost a full loop whose plane the final arc's own chart must seed), mapped

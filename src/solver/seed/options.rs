@@ -13,9 +13,22 @@ pub struct SeedOptions {
     pub polar_rows: usize,
     /// Azimuth columns over `[0, 2 pi)`.
     pub azimuth_columns: usize,
-    /// Uniform rows of the polar cap around a U-turn: the reversed problem's search covers only
-    /// these, and in both charts they are subdivided `cap_subdivision` times.
+    /// Uniform rows of the polar cap around a U-turn, subdivided `cap_subdivision` times in both
+    /// charts.
     pub cap_rows: usize,
+    /// Uniform rows nearest the U-turn pole that the reversed problem's search covers (with their
+    /// subdivision where they are in the cap, and the pole rings): the chart about `x = -v2`, where
+    /// the final arc's plane turns faster with `x` than the forward chart's cells resolve.
+    ///
+    /// Most of what it seeds the forward chart has found already: over the reference fixture at 6
+    /// rows (34 degrees) it ran in 144 of 401 plans, where its seeding cost 26 K instructions (the
+    /// forward chart's, 23 K), and of its 519 seeds 9 ended at a root not found before. At 4 rows
+    /// (22.5 degrees) the search finds the same roots over 3 000 cases of every `seeding_stress`
+    /// family, at the dense density and at twice it (0 lost; the same 9 and 10 cases longer than
+    /// the dense search as at 6), and a fixture plan takes 5 % fewer instructions. At 3 rows a
+    /// `vplane` root in 3 000 was 82 m longer and a `nearcoll5` one 6.9 m; with no reversed cap,
+    /// six roots in 500 (up to 58 m).
+    pub reversed_cap_rows: usize,
     /// How many rows each uniform row of the U-turn cap becomes (1: no refinement). Near a half
     /// turn the other arc's chord turns fastest with `x`, and two roots can be a few degrees apart.
     /// Unlike the pole rings, this is needed whatever the directions: without it where their lines
@@ -86,7 +99,8 @@ pub(super) fn ring_distance(h: f64, i: usize) -> f64 {
 pub(super) const DEFAULT_POLAR_ROWS: usize = 32;
 
 impl Default for SeedOptions {
-    /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density, and
+    /// 32 x 48 cells (5.6 by 7.5 degrees), a 34-degree U-turn cap at twice the row density (the
+    /// reversed problem's search covers its 22.5 degrees nearest the pole), and
     /// six rings down to 0.006 degrees from the U-turn (of which a problem's search takes those it
     /// needs, [`RINGS_ANGLE`]): checked against a grid 16 times finer on
     /// adversarial configurations (near-U-turn families: one difference, of 1e-6 m, in 8000
@@ -96,6 +110,7 @@ impl Default for SeedOptions {
             polar_rows: DEFAULT_POLAR_ROWS,
             azimuth_columns: 48,
             cap_rows: 6,
+            reversed_cap_rows: 4,
             cap_subdivision: 2,
             pole_rings: DEFAULT_POLE_RINGS,
             max_merit: 0.25,
@@ -122,6 +137,7 @@ impl SeedOptions {
             polar_rows: 96,
             azimuth_columns: 128,
             cap_rows: 16,
+            reversed_cap_rows: 16,
             cap_subdivision: 1,
             pole_rings: 10,
             max_merit: 1.0,

@@ -38,8 +38,9 @@ pub(super) struct Row {
 #[derive(Debug, Clone)]
 pub(crate) struct Tables {
     pub(super) rows: Vec<Row>,
-    /// Index of the first row of the reversed problem's U-turn cap.
-    pub(super) cap_start: usize,
+    /// Index of the first row of the reversed problem's search around its U-turn
+    /// ([`SeedOptions::reversed_cap_rows`]).
+    pub(super) reversed_cap_start: usize,
     /// Index of the last row of the reversed problem's cap around its pole.
     pub(super) loop_cap_end: usize,
     /// The azimuth `b` of each column, shared by every row (the pole uses column 0).
@@ -55,12 +56,13 @@ impl Tables {
         let polar = opts.polar_rows.max(2);
         let h = PI / polar as f64;
         let first_cap_row = polar - opts.cap_rows.clamp(1, polar - 1);
+        let first_reversed_row = polar - opts.reversed_cap_rows.clamp(1, polar - 1);
         let split = opts.cap_subdivision.max(1);
         let mut thetas: Vec<f64> = Vec::new();
-        let mut cap_start = 0;
+        let mut reversed_cap_start = 0;
         for j in 0..polar {
-            if j == first_cap_row {
-                cap_start = thetas.len();
+            if j == first_reversed_row {
+                reversed_cap_start = thetas.len();
             }
             // Cap rows are split, except the last uniform row whose cell the rings refine.
             let parts = if j >= first_cap_row && j + 1 < polar { split } else { 1 };
@@ -87,7 +89,7 @@ impl Tables {
         // Half the U-turn cap suffices: only long final arcs need it, and their plane only
         // matters within a few degrees of the full loop.
         let loop_cap_end = opts.cap_rows.div_ceil(2).min(polar - 1);
-        Self { rows, cap_start, loop_cap_end, azimuths, sin_b, cos_b }
+        Self { rows, reversed_cap_start, loop_cap_end, azimuths, sin_b, cos_b }
     }
 
     /// The tables for `problem` with `opts`: for the default options, shared tables with the
