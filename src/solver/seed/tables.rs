@@ -196,4 +196,22 @@ mod tests {
         }
         assert!(checked > 100_000, "only {checked} points");
     }
+
+    /// The reversed problem's U-turn search starts `reversed_cap_rows` uniform spacings from the
+    /// pole and covers every row from there on, the cap's subdivided rows and the rings included.
+    #[test]
+    fn the_reversed_u_turn_search_covers_its_rows_nearest_the_pole() {
+        for opts in [SeedOptions::default(), SeedOptions::near_collinear()] {
+            let tables = Tables::new(&opts);
+            let h = PI / opts.polar_rows as f64;
+            let first = tables.rows[tables.reversed_cap_start].theta;
+            let expected = PI - h * opts.reversed_cap_rows as f64;
+            assert!((first - expected).abs() < 1e-12, "{opts:?}: starts at {first}, expected {expected}");
+            let before = tables.rows[tables.reversed_cap_start - 1].theta;
+            assert!(before < expected - 0.1 * h, "{opts:?}: the row before it, {before}, is not outside it");
+        }
+        // 4 uniform rows of the default's 6-row cap, each split in two but the last, and the pole.
+        let tables = Tables::new(&SeedOptions { pole_rings: 0, ..SeedOptions::default() });
+        assert_eq!(tables.rows.len() - tables.reversed_cap_start, 3 * 2 + 1 + 1);
+    }
 }
