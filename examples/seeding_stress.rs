@@ -98,14 +98,7 @@ fn main() {
     let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(300);
     // DENSE_SCALE=2 doubles the reference again.
     let scale: usize = std::env::var("DENSE_SCALE").ok().and_then(|s| s.parse().ok()).unwrap_or(1);
-    let reference = SeedOptions::near_collinear();
-    let dense = SeedOptions {
-        polar_rows: reference.polar_rows * scale,
-        azimuth_columns: reference.azimuth_columns * scale,
-        cap_rows: reference.cap_rows * scale,
-        reversed_cap_rows: reference.reversed_cap_rows * scale,
-        ..reference
-    };
+    let dense = SeedOptions::near_collinear().denser(scale);
     let families: Vec<&str> = if family == "all" { FAMILIES.to_vec() } else { vec![family.as_str()] };
     let (mut lost, mut longer, mut worst) = (0, 0, 0.0f64);
     for family in families {

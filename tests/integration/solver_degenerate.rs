@@ -196,19 +196,6 @@ fn dense() -> SeedOptions {
     SeedOptions::near_collinear()
 }
 
-/// [`dense`] with `scale` times its rows and columns in each angle (its U-turn caps as many
-/// degrees as before).
-fn dense_at(scale: usize) -> SeedOptions {
-    let d = dense();
-    SeedOptions {
-        polar_rows: d.polar_rows * scale,
-        azimuth_columns: d.azimuth_columns * scale,
-        cap_rows: d.cap_rows * scale,
-        reversed_cap_rows: d.reversed_cap_rows * scale,
-        ..d
-    }
-}
-
 /// The default search finds every type the dense one does, and a root no longer than it.
 fn assert_agrees_with_dense_search(p: &Problem, ours: &Plan, label: &str) {
     assert_agrees_with(p, ours, &dense(), label);
@@ -346,7 +333,7 @@ fn ill_conditioned_roots_have_the_same_length_from_any_search() {
         let p = problem(x0.into(), v1.into(), xf.into(), v2.into(), vehicle);
         let ours = plan(&p);
         assert_sane(&p, &ours, label);
-        let reference = plan_with(&p, &dense_at(scale));
+        let reference = plan_with(&p, &dense().denser(scale));
         let csc4 = |plan: &Plan| plan.candidates[3].path().map(|path| path.length);
         let (a, b) = (csc4(&ours).expect("CSC4 by default"), csc4(&reference).expect("CSC4 densely"));
         assert!((a - b).abs() < 1e-7, "{label} CSC4: default {a}, dense {b} ({:.3e} m apart)", a - b);
@@ -400,7 +387,7 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
     // behind, nearly straight): the collinear continuum of roots breaks up into isolated roots in
     // narrow valleys, which the solver's seeds follow with geodesic acceleration. The reference
     // is twice as dense again as the other tests' (SeedOptions::near_collinear).
-    let reference = dense_at(2);
+    let reference = dense().denser(2);
     let mut rng = Rng(11);
     for i in 0..25 {
         let vehicle = rng.vehicle();
@@ -429,7 +416,7 @@ fn near_collinear_configurations_agree_with_a_twice_denser_search() {
 /// The default search finds every type that a search with 32 times its cells
 /// (`SeedOptions::near_collinear` at twice its density) finds, and a root no longer than it.
 fn assert_agrees_with_a_twice_denser_search(p: &Problem, ours: &Plan, label: &str) {
-    let reference = dense_at(2);
+    let reference = dense().denser(2);
     assert_agrees_with(p, ours, &reference, label);
 }
 

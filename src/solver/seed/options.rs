@@ -128,6 +128,19 @@ impl SeedOptions {
         if near_collinear { self.near_collinear_seeds_per_type } else { self.max_seeds_per_type }
     }
 
+    /// These options with `scale` times the rows and columns in each angle, the U-turn caps
+    /// covering as many degrees as before: the dense references of the tests and of
+    /// `seeding_stress` at twice their density.
+    pub fn denser(self, scale: usize) -> Self {
+        Self {
+            polar_rows: self.polar_rows * scale,
+            azimuth_columns: self.azimuth_columns * scale,
+            cap_rows: self.cap_rows * scale,
+            reversed_cap_rows: self.reversed_cap_rows * scale,
+            ..self
+        }
+    }
+
     /// Three times the density in both angles, every local minimum a seed: the reference that the
     /// near-collinear checks compare with (the tests use it at twice its density again). Until
     /// their seeds were polished with geodesic acceleration, near-collinear problems were searched

@@ -198,10 +198,12 @@ mod tests {
     }
 
     /// The reversed problem's U-turn search starts `reversed_cap_rows` uniform spacings from the
-    /// pole and covers every row from there on, the cap's subdivided rows and the rings included.
+    /// pole and covers every row from there on, the cap's subdivided rows and the rings included;
+    /// [`SeedOptions::denser`] keeps its degrees.
     #[test]
     fn the_reversed_u_turn_search_covers_its_rows_nearest_the_pole() {
-        for opts in [SeedOptions::default(), SeedOptions::near_collinear()] {
+        let dense = SeedOptions::near_collinear();
+        for opts in [SeedOptions::default(), dense, dense.denser(2)] {
             let tables = Tables::new(&opts);
             let h = PI / opts.polar_rows as f64;
             let first = tables.rows[tables.reversed_cap_start].theta;
@@ -210,6 +212,12 @@ mod tests {
             let before = tables.rows[tables.reversed_cap_start - 1].theta;
             assert!(before < expected - 0.1 * h, "{opts:?}: the row before it, {before}, is not outside it");
         }
+        // A denser search's reversed chart covers as many degrees as the search it refines.
+        let start = |opts: &SeedOptions| {
+            let tables = Tables::new(opts);
+            tables.rows[tables.reversed_cap_start].theta
+        };
+        assert!((start(&dense.denser(2)) - start(&dense)).abs() < 1e-12);
         // 4 uniform rows of the default's 6-row cap, each split in two but the last, and the pole.
         let tables = Tables::new(&SeedOptions { pole_rings: 0, ..SeedOptions::default() });
         assert_eq!(tables.rows.len() - tables.reversed_cap_start, 3 * 2 + 1 + 1);
