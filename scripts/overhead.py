@@ -1,6 +1,6 @@
 """What a plan request costs the server beyond its solve, from the service's own /metrics.
 
-Usage: python3 scripts/overhead.py [BINARY] [RUNS] [REQUESTS]
+Usage: python3 scripts/overhead.py [--two-writes] [BINARY] [RUNS] [REQUESTS]
        (defaults: target/release/csc3d, 5 runs, 3000 requests a run)
 
 Starts the release server on a free port, then per run sends REQUESTS plans of the paper's
@@ -9,6 +9,12 @@ the mean server-side request duration of /v1/plan (csc3d_http_request_duration_s
 the request's arrival in the middleware to its response head) and the mean solver time
 (csc3d_solver_plan_duration_seconds). Prints both and their difference, the overhead, for each
 run, and the median over the runs. Standard library only.
+
+Each request goes out in one write, head and body together, as curl, wrk and hyper's client
+send a small body. The server's clock starts when it has read the head, so a client that sends
+the body in a second write adds its own gap between the two to the server-side duration: the
+handler waits for the body. Python's http.client (and so urllib3 and requests) does that, and
+`--two-writes` sends the requests through it to show what such clients see.
 """
 
 from __future__ import annotations
@@ -48,20 +54,80 @@ def sums(connection: http.client.HTTPConnection) -> dict[str, float]:
     return found
 
 
-def run(port: int, requests: int) -> tuple[float, float]:
-    """Mean request and mean solve of `requests` sequential plans, microseconds."""
-    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
-    body = json.dumps(FIGURE4).encode()
-    headers = {"content-type": "application/json"}
-    before = sums(connection)
-    for _ in range(requests):
-        connection.request("POST", "/v1/plan", body=body, headers=headers)
-        response = connection.getresponse()
+def request_bytes(body: bytes) -> bytes:
+    """A /v1/plan request, head and body, as one buffer."""
+    head = (
+        "POST /v1/plan HTTP/1.1\r\nHost: 127.0.0.1\r\ncontent-type: application/json\r\n"
+        f"content-length: {len(body)}\r\n\r\n"
+    )
+    return head.encode() + body
+
+
+class OneWrite:
+    """A keep-alive connection that sends each request in one write and reads its response."""
+
+    def __init__(self, port: int, request: bytes) -> None:
+        self.sock = socket.create_connection(("127.0.0.1", port), timeout=30)
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        self.request = request
+        self.pending = b""
+
+    def plan(self) -> None:
+        self.sock.sendall(self.request)
+        while b"\r\n\r\n" not in self.pending:
+            self.pending += self.receive()
+        head, _, rest = self.pending.partition(b"\r\n\r\n")
+        status = head.split(b" ", 2)[1].decode()
+        if status != "200":
+            raise SystemExit(f"/v1/plan answered {status}")
+        lines = head.split(b"\r\n")
+        lengths = [line.split(b":", 1)[1] for line in lines if line.lower().startswith(b"content-length:")]
+        if not lengths:
+            raise SystemExit("/v1/plan answered without a content-length")
+        length = int(lengths[0])
+        while len(rest) < length:
+            rest += self.receive()
+        self.pending = rest[length:]
+
+    def receive(self) -> bytes:
+        chunk = self.sock.recv(65536)
+        if not chunk:
+            raise SystemExit("the server closed the connection")
+        return chunk
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class TwoWrites:
+    """http.client: the head in one write, the body in the next."""
+
+    def __init__(self, port: int, body: bytes) -> None:
+        self.connection = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        self.body = body
+
+    def plan(self) -> None:
+        self.connection.request("POST", "/v1/plan", body=self.body, headers={"content-type": "application/json"})
+        response = self.connection.getresponse()
         response.read()
         if response.status != 200:
             raise SystemExit(f"/v1/plan answered {response.status}")
-    after = sums(connection)
-    connection.close()
+
+    def close(self) -> None:
+        self.connection.close()
+
+
+def run(port: int, requests: int, two_writes: bool) -> tuple[float, float]:
+    """Mean request and mean solve of `requests` sequential plans, microseconds."""
+    metrics = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    body = json.dumps(FIGURE4).encode()
+    client = TwoWrites(port, body) if two_writes else OneWrite(port, request_bytes(body))
+    before = sums(metrics)
+    for _ in range(requests):
+        client.plan()
+    after = sums(metrics)
+    client.close()
+    metrics.close()
     delta = {k: after[k] - before[k] for k in after}
     if delta["request_count"] != requests or delta["solve_count"] != requests:
         raise SystemExit(f"/metrics counted {delta['request_count']} requests, {delta['solve_count']} solves")
@@ -69,9 +135,12 @@ def run(port: int, requests: int) -> tuple[float, float]:
 
 
 def main() -> int:
-    binary = sys.argv[1] if len(sys.argv) > 1 else "target/release/csc3d"
-    runs = int(sys.argv[2]) if len(sys.argv) > 2 else 5
-    requests = int(sys.argv[3]) if len(sys.argv) > 3 else 3000
+    args = sys.argv[1:]
+    two_writes = "--two-writes" in args
+    args = [a for a in args if a != "--two-writes"]
+    binary = args[0] if len(args) > 0 else "target/release/csc3d"
+    runs = int(args[1]) if len(args) > 1 else 5
+    requests = int(args[2]) if len(args) > 2 else 3000
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -87,10 +156,10 @@ def main() -> int:
                 if time.time() > deadline:
                     raise SystemExit("the server did not start")
                 time.sleep(0.05)
-        run(port, 200)  # warm-up
+        run(port, 200, two_writes)  # warm-up
         overheads = []
         for i in range(runs):
-            request, solve = run(port, requests)
+            request, solve = run(port, requests, two_writes)
             overheads.append(request - solve)
             print(f"run {i + 1}: request {request:.1f} us, solve {solve:.1f} us, overhead {request - solve:.1f} us", flush=True)
         print(f"overhead median of {runs} runs: {statistics.median(overheads):.1f} us")
