@@ -10,8 +10,8 @@ the request's arrival in the middleware to its response head) and the mean solve
 (csc3d_solver_plan_duration_seconds). Prints both and their difference, the overhead, for each
 run, and the median over the runs. Standard library only.
 
-Each request goes out in one write, head and body together, as curl, wrk and hyper's client
-send a small body. The server's clock starts when it has read the head, so a client that sends
+Each request goes out in one write, head and body together, as wrk sends its requests (and so
+scripts/loadtest.sh's). The server's clock starts when it has read the head, so a client that sends
 the body in a second write adds its own gap between the two to the server-side duration: the
 handler waits for the body. Python's http.client (and so urllib3 and requests) does that, and
 `--two-writes` sends the requests through it to show what such clients see.
