@@ -8,14 +8,17 @@ ensure_wrk() {
   fi
 }
 
-# start_release_server PORT: builds, starts and waits for /healthz; sets SERVER to its pid.
+# start_release_server PORT: builds, starts and waits for /healthz; sets SERVER to its pid. With
+# CSC3D_BINARY set, starts that binary instead and builds nothing: another build's, to compare it
+# with this one in the same session.
 start_release_server() {
-  cargo build --release --quiet
-  RUST_LOG=warn PORT="$1" HOST=127.0.0.1 ./target/release/csc3d &
+  local binary="${CSC3D_BINARY:-./target/release/csc3d}"
+  [ -n "${CSC3D_BINARY:-}" ] || cargo build --release --quiet
+  RUST_LOG=warn PORT="$1" HOST=127.0.0.1 "$binary" &
   SERVER=$!
   trap 'kill "$SERVER" 2>/dev/null || true' EXIT
   for _ in $(seq 1 100); do
-    ./target/release/csc3d healthcheck --port "$1" 2>/dev/null && break
+    "$binary" healthcheck --port "$1" 2>/dev/null && break
     sleep 0.1
   done
 }
