@@ -4,8 +4,9 @@
 # the acceptance: plan >= 50% of healthz's requests/s and plan p99 < 10 ms.
 #
 #   scripts/loadtest.sh [seconds-per-run]      (default 10; installs wrk from Debian if missing)
-#   CSC3D_BINARY=path/to/csc3d scripts/loadtest.sh 10    another build's binary, built by nobody here:
-#                                              alternate it with this one for a same-session baseline
+#   CSC3D_BINARY=path/to/csc3d scripts/loadtest.sh 10    runs that binary (another build's) and
+#                                              builds nothing: alternate it with this tree's build
+#                                              for a baseline in the same session
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DURATION="${1:-10}"
