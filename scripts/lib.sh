@@ -10,7 +10,7 @@ ensure_wrk() {
 
 # start_release_server PORT: builds, starts and waits for /healthz; sets SERVER to its pid. With
 # CSC3D_BINARY set, starts that binary instead and builds nothing: another build's, to compare it
-# with this one in the same session.
+# with this one on the same machine in alternating runs.
 start_release_server() {
   local binary="${CSC3D_BINARY:-./target/release/csc3d}"
   [ -n "${CSC3D_BINARY:-}" ] || cargo build --release --quiet

@@ -6,7 +6,7 @@
 #   scripts/loadtest.sh [seconds-per-run]      (default 10; installs wrk from Debian if missing)
 #   CSC3D_BINARY=path/to/csc3d scripts/loadtest.sh 10    runs that binary (another build's) and
 #                                              builds nothing: alternate it with this tree's build
-#                                              for a baseline in the same session
+#                                              for a baseline measured under the same conditions
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DURATION="${1:-10}"

@@ -64,36 +64,21 @@ def request_bytes(body: bytes) -> bytes:
 
 
 class OneWrite:
-    """A keep-alive connection that sends each request in one write and reads its response."""
+    """A keep-alive connection that sends each request in one write; http.client reads the response."""
 
     def __init__(self, port: int, request: bytes) -> None:
         self.sock = socket.create_connection(("127.0.0.1", port), timeout=30)
         self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.request = request
-        self.pending = b""
 
     def plan(self) -> None:
         self.sock.sendall(self.request)
-        while b"\r\n\r\n" not in self.pending:
-            self.pending += self.receive()
-        head, _, rest = self.pending.partition(b"\r\n\r\n")
-        status = head.split(b" ", 2)[1].decode()
-        if status != "200":
-            raise SystemExit(f"/v1/plan answered {status}")
-        lines = head.split(b"\r\n")
-        lengths = [line.split(b":", 1)[1] for line in lines if line.lower().startswith(b"content-length:")]
-        if not lengths:
-            raise SystemExit("/v1/plan answered without a content-length")
-        length = int(lengths[0])
-        while len(rest) < length:
-            rest += self.receive()
-        self.pending = rest[length:]
-
-    def receive(self) -> bytes:
-        chunk = self.sock.recv(65536)
-        if not chunk:
-            raise SystemExit("the server closed the connection")
-        return chunk
+        # Requests go one at a time, so nothing of the next response is read ahead.
+        response = http.client.HTTPResponse(self.sock)
+        response.begin()
+        response.read()
+        if response.status != 200:
+            raise SystemExit(f"/v1/plan answered {response.status}")
 
     def close(self) -> None:
         self.sock.close()
