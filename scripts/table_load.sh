@@ -5,6 +5,8 @@
 # clients and the default --compute-queue).
 #
 #   scripts/table_load.sh [seconds]      (default 10; installs wrk from Debian if missing)
+#   CSC3D_BINARY=path/to/csc3d scripts/table_load.sh 10    runs that binary (another build's) and
+#                                              builds nothing, as scripts/loadtest.sh does
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DURATION="${1:-10}"
