@@ -1,6 +1,6 @@
 """What a plan request costs the server beyond its solve, from the service's own /metrics.
 
-Usage: python3 scripts/overhead.py [--two-writes] [BINARY] [RUNS] [REQUESTS]
+Usage: python3 scripts/overhead.py [--two-writes] [BINARY] [RUNS] [REQUESTS]   (--help: this text)
        (defaults: target/release/csc3d, 5 runs, 3000 requests a run)
 
 Starts the release server on a free port, then per run sends REQUESTS plans of the paper's
@@ -121,11 +121,24 @@ def run(port: int, requests: int, two_writes: bool) -> tuple[float, float]:
 
 def main() -> int:
     args = sys.argv[1:]
+    if "-h" in args or "--help" in args:
+        print(__doc__.strip())
+        return 0
     two_writes = "--two-writes" in args
     args = [a for a in args if a != "--two-writes"]
+    unknown = [a for a in args if a.startswith("-")]
+    if unknown:
+        raise SystemExit(f"unknown option {unknown[0]}; see --help")
     binary = args[0] if len(args) > 0 else "target/release/csc3d"
-    runs = int(args[1]) if len(args) > 1 else 5
-    requests = int(args[2]) if len(args) > 2 else 3000
+    if not os.access(binary, os.X_OK):
+        raise SystemExit(f"no executable at {binary}: build it with `cargo build --release`, or name one")
+    try:
+        runs = int(args[1]) if len(args) > 1 else 5
+        requests = int(args[2]) if len(args) > 2 else 3000
+    except ValueError:
+        raise SystemExit(f"RUNS and REQUESTS are whole numbers, not {' '.join(args[1:3])}; see --help")
+    if runs < 1 or requests < 1:
+        raise SystemExit("RUNS and REQUESTS must be at least 1")
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
