@@ -1,14 +1,18 @@
 """What a plan request costs the server beyond its solve, from the service's own /metrics.
 
-Usage: python3 scripts/overhead.py [--two-writes] [BINARY] [RUNS] [REQUESTS]   (--help: this text)
-       (defaults: target/release/csc3d, 5 runs, 3000 requests a run)
+Usage: python3 scripts/overhead.py [--two-writes] [--baseline OTHER] [BINARY] [RUNS] [REQUESTS]
+       (defaults: target/release/csc3d, 5 runs, 3000 requests a run; --help: this text)
 
 Starts the release server on a free port, then per run sends REQUESTS plans of the paper's
 example one after another over one keep-alive connection, and reads /metrics before and after:
 the mean server-side request duration of /v1/plan (csc3d_http_request_duration_seconds, from
 the request's arrival in the middleware to its response head) and the mean solver time
 (csc3d_solver_plan_duration_seconds). Prints both and their difference, the overhead, for each
-run, and the median over the runs. Standard library only.
+run, the overhead as a multiple of the solve (steadier than microseconds from one machine or
+spell to another, since both scale with the processor), and the medians over the runs. With `--baseline OTHER`, another
+build's binary serves on a second port and the runs alternate between the two, so both are
+measured in the same spell; the last line is the ratio of their median overheads. Standard
+library only.
 
 Each request goes out in one write, head and body together, as wrk sends its requests (and so
 scripts/loadtest.sh's). The server's clock starts when it has read the head, so a client that sends
@@ -119,6 +123,30 @@ def run(port: int, requests: int, two_writes: bool) -> tuple[float, float]:
     return 1e6 * delta["request_sum"] / requests, 1e6 * delta["solve_sum"] / requests
 
 
+def free_port() -> int:
+    """A port on 127.0.0.1 that nothing listens on now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def start(binary: str) -> tuple[subprocess.Popen[bytes], int]:
+    """`binary` serving on a free port, once it accepts connections."""
+    port = free_port()
+    env = dict(os.environ, HOST="127.0.0.1", PORT=str(port), RUST_LOG="warn")
+    server = subprocess.Popen([binary], env=env, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 10
+    while True:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=1).close()
+            return server, port
+        except OSError:
+            if time.time() > deadline or server.poll() is not None:
+                server.kill()
+                raise SystemExit(f"{binary} did not start")
+            time.sleep(0.05)
+
+
 def main() -> int:
     args = sys.argv[1:]
     if "-h" in args or "--help" in args:
@@ -126,12 +154,20 @@ def main() -> int:
         return 0
     two_writes = "--two-writes" in args
     args = [a for a in args if a != "--two-writes"]
+    baseline = None
+    if "--baseline" in args:
+        at = args.index("--baseline")
+        if at + 1 >= len(args):
+            raise SystemExit("--baseline needs a binary; see --help")
+        baseline = args[at + 1]
+        del args[at : at + 2]
     unknown = [a for a in args if a.startswith("-")]
     if unknown:
         raise SystemExit(f"unknown option {unknown[0]}; see --help")
     binary = args[0] if len(args) > 0 else "target/release/csc3d"
-    if not os.access(binary, os.X_OK):
-        raise SystemExit(f"no executable at {binary}: build it with `cargo build --release`, or name one")
+    for path in [binary] + ([baseline] if baseline else []):
+        if not os.access(path, os.X_OK):
+            raise SystemExit(f"no executable at {path}: build it with `cargo build --release`, or name one")
     try:
         runs = int(args[1]) if len(args) > 1 else 5
         requests = int(args[2]) if len(args) > 2 else 3000
@@ -139,31 +175,44 @@ def main() -> int:
         raise SystemExit(f"RUNS and REQUESTS are whole numbers, not {' '.join(args[1:3])}; see --help")
     if runs < 1 or requests < 1:
         raise SystemExit("RUNS and REQUESTS must be at least 1")
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    env = dict(os.environ, HOST="127.0.0.1", PORT=str(port), RUST_LOG="warn")
-    server = subprocess.Popen([binary], env=env, stderr=subprocess.DEVNULL)
+    # The binary measured, then the baseline (if any); their runs alternate.
+    names = [binary] + ([baseline] if baseline else [])
+    servers: list[subprocess.Popen[bytes]] = []
     try:
-        deadline = time.time() + 10
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), timeout=1).close()
-                break
-            except OSError:
-                if time.time() > deadline:
-                    raise SystemExit("the server did not start")
-                time.sleep(0.05)
-        run(port, 200, two_writes)  # warm-up
-        overheads = []
+        ports = []
+        for name in names:
+            server, port = start(name)
+            servers.append(server)
+            ports.append(port)
+            run(port, 200, two_writes)  # warm-up
+        overheads: list[list[float]] = [[] for _ in names]
+        ratios: list[list[float]] = [[] for _ in names]
         for i in range(runs):
-            request, solve = run(port, requests, two_writes)
-            overheads.append(request - solve)
-            print(f"run {i + 1}: request {request:.1f} us, solve {solve:.1f} us, overhead {request - solve:.1f} us", flush=True)
-        print(f"overhead median of {runs} runs: {statistics.median(overheads):.1f} us")
+            for k, (name, port) in enumerate(zip(names, ports)):
+                request, solve = run(port, requests, two_writes)
+                overheads[k].append(request - solve)
+                ratios[k].append((request - solve) / solve)
+                label = f" ({name})" if baseline else ""
+                print(
+                    f"run {i + 1}{label}: request {request:.1f} us, solve {solve:.1f} us, "
+                    f"overhead {request - solve:.1f} us ({(request - solve) / solve:.2f} x the solve)",
+                    flush=True,
+                )
+        for k, name in enumerate(names):
+            label = f" ({name})" if baseline else ""
+            print(
+                f"overhead median of {runs} runs{label}: {statistics.median(overheads[k]):.1f} us, "
+                f"{statistics.median(ratios[k]):.2f} x the solve"
+            )
+        if baseline:
+            print(
+                f"overhead against the baseline in the same runs: "
+                f"{statistics.median(overheads[0]) / statistics.median(overheads[1]):.2f} x"
+            )
     finally:
-        server.kill()
-        server.wait()
+        for server in servers:
+            server.kill()
+            server.wait()
     return 0
 
 
