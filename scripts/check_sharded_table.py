@@ -14,40 +14,24 @@ import asyncio
 import json
 import os
 import random
-import socket
 import subprocess
 import sys
 import threading
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
+import serve  # noqa: E402
 import sharded_table  # noqa: E402
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def start(binary: str, *flags: str) -> tuple[subprocess.Popen[bytes], int]:
-    port = free_port()
-    env = dict(os.environ, HOST="127.0.0.1", PORT=str(port), RUST_LOG="warn")
-    process = subprocess.Popen([binary, "--request-timeout", "600", *flags], env=env, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 10
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            return process, port
-        except OSError:
-            if time.time() > deadline:
-                raise SystemExit("a server did not start")
-            time.sleep(0.05)
+    """`binary` with `flags` and a long request timeout, once it accepts connections."""
+    return serve.start(binary, "--request-timeout", "600", *flags)
 
 
 def round_robin_proxy(backends: list[int]) -> int:
     """A TCP proxy on a free port that sends each new connection to the next backend."""
-    port = free_port()
+    port = serve.free_port()
     turn = {"next": 0}
 
     async def pipe(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:

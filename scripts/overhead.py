@@ -30,7 +30,8 @@ import socket
 import statistics
 import subprocess
 import sys
-import time
+
+from serve import start
 
 FIGURE4 = {
     "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
@@ -121,30 +122,6 @@ def run(port: int, requests: int, two_writes: bool) -> tuple[float, float]:
     if delta["request_count"] != requests or delta["solve_count"] != requests:
         raise SystemExit(f"/metrics counted {delta['request_count']} requests, {delta['solve_count']} solves")
     return 1e6 * delta["request_sum"] / requests, 1e6 * delta["solve_sum"] / requests
-
-
-def free_port() -> int:
-    """A port on 127.0.0.1 that nothing listens on now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def start(binary: str) -> tuple[subprocess.Popen[bytes], int]:
-    """`binary` serving on a free port, once it accepts connections."""
-    port = free_port()
-    env = dict(os.environ, HOST="127.0.0.1", PORT=str(port), RUST_LOG="warn")
-    server = subprocess.Popen([binary], env=env, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 10
-    while True:
-        try:
-            socket.create_connection(("127.0.0.1", port), timeout=1).close()
-            return server, port
-        except OSError:
-            if time.time() > deadline or server.poll() is not None:
-                server.kill()
-                raise SystemExit(f"{binary} did not start")
-            time.sleep(0.05)
 
 
 def main() -> int:

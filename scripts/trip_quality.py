@@ -31,22 +31,16 @@ import argparse
 import json
 import math
 import random
-import socket
 import statistics
-import subprocess
 import time
 import urllib.error
 import urllib.request
 
+from serve import start
+
 VEHICLE = {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
 R_V = 15.0**2 / (9.81 * (1.2002 - 1.0))
 HEADINGS = 16
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def post(base, path, body):
@@ -163,20 +157,12 @@ def main():
                 references = json.load(f)
         except FileNotFoundError:
             pass
-    port = free_port()
-    server = subprocess.Popen(
-        [args.binary, "--port", str(port), "--max-table-cells", "1000000", "--request-timeout", "900",
-         "--max-waypoints", "1000", "--body-limit", "100000000"],
-        stderr=subprocess.DEVNULL,
+    server, port = start(
+        args.binary, "--max-table-cells", "1000000", "--request-timeout", "900",
+        "--max-waypoints", "1000", "--body-limit", "100000000",
     )
     base = f"http://127.0.0.1:{port}"
     try:
-        for _ in range(100):
-            try:
-                urllib.request.urlopen(base + "/healthz", timeout=1)
-                break
-            except OSError:
-                time.sleep(0.1)
         if args.timing:
             timing(base, args.sizes, args.seeds, args.timing)
             return
