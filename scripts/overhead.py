@@ -9,10 +9,10 @@ the mean server-side request duration of /v1/plan (csc3d_http_request_duration_s
 the request's arrival in the middleware to its response head) and the mean solver time
 (csc3d_solver_plan_duration_seconds). Prints both and their difference, the overhead, for each
 run, the overhead as a multiple of the solve (steadier than microseconds from one machine or
-spell to another, since both scale with the processor), and the medians over the runs. With `--baseline OTHER`, another
-build's binary serves on a second port and the runs alternate between the two, so both are
-measured in the same spell; the last line is the ratio of their median overheads. Standard
-library only.
+spell to another, since both scale with the processor), and the medians over the runs. With
+`--baseline OTHER`, another build's binary serves on a second port and the runs alternate
+between the two, so both are measured in the same spell; the last line is the ratio of their
+median overheads. Standard library only.
 
 Each request goes out in one write, head and body together, as wrk sends its requests (and so
 scripts/loadtest.sh's). The server's clock starts when it has read the head, so a client that sends
@@ -142,7 +142,9 @@ def main() -> int:
     if unknown:
         raise SystemExit(f"unknown option {unknown[0]}; see --help")
     binary = args[0] if len(args) > 0 else "target/release/csc3d"
-    for path in [binary] + ([baseline] if baseline else []):
+    # The binary measured, then the baseline (if any); their runs alternate.
+    names = [binary] + ([baseline] if baseline else [])
+    for path in names:
         if not os.access(path, os.X_OK):
             raise SystemExit(f"no executable at {path}: build it with `cargo build --release`, or name one")
     try:
@@ -152,8 +154,6 @@ def main() -> int:
         raise SystemExit(f"RUNS and REQUESTS are whole numbers, not {' '.join(args[1:3])}; see --help")
     if runs < 1 or requests < 1:
         raise SystemExit("RUNS and REQUESTS must be at least 1")
-    # The binary measured, then the baseline (if any); their runs alternate.
-    names = [binary] + ([baseline] if baseline else [])
     servers: list[subprocess.Popen[bytes]] = []
     try:
         ports = []
