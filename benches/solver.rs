@@ -29,29 +29,8 @@ use csc3d::model::{FlightLimits, Pose, Problem, Vehicle, Wind};
 use csc3d::solver::wind::plan_in_wind;
 use csc3d::solver::{plan, plan_until};
 use dubins_paths::f64::{DubinsPath, PosRot};
+use families::Rng;
 use nalgebra::{Unit, Vector3};
-
-/// SplitMix64, so that the mission benches' cases are fixed by their seed.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0;
-            if (0.1..=1.0).contains(&v.norm()) {
-                return v.normalize();
-            }
-        }
-    }
-}
 
 /// 30 poses on a 6 x 5 grid 600 m apart (every pair farther than 4 r_v = 458 m of the paper's
 /// vehicle), at random heights and in random directions.
@@ -59,7 +38,7 @@ fn table_poses() -> Vec<Pose> {
     let mut rng = Rng(30);
     (0..30)
         .map(|i| {
-            let p = Vector3::new((i % 6) as f64 * 600.0, (i / 6) as f64 * 600.0, rng.next() * 300.0);
+            let p = Vector3::new((i % 6) as f64 * 600.0, (i / 6) as f64 * 600.0, rng.next_f64() * 300.0);
             Pose::new(p, rng.unit()).unwrap()
         })
         .collect()
@@ -75,7 +54,7 @@ fn free_mission(vehicle: Vehicle) -> Mission {
             if i > 0 {
                 let mut step = rng.unit();
                 step.z *= 0.3;
-                at += step.normalize() * (5.0 + 5.0 * rng.next()) * vehicle.vertical_radius();
+                at += step.normalize() * (5.0 + 5.0 * rng.next_f64()) * vehicle.vertical_radius();
             }
             let given = i == 0 || i == 19;
             Waypoint { position: at, direction: given.then(|| Unit::new_normalize(rng.unit())) }
@@ -92,9 +71,9 @@ fn trip_targets(vehicle: &Vehicle, n: usize) -> Vec<Waypoint> {
     (0..n)
         .map(|_| Waypoint {
             position: Vector3::new(
-                rng.next() * side,
-                rng.next() * side,
-                rng.next() * 2.0 * vehicle.vertical_radius(),
+                rng.next_f64() * side,
+                rng.next_f64() * side,
+                rng.next_f64() * 2.0 * vehicle.vertical_radius(),
             ),
             direction: None,
         })
@@ -141,7 +120,7 @@ const FAMILY_CASES: usize = 100;
 
 /// The first [`FAMILY_CASES`] cases of `family`, as `seeding_stress` draws them.
 fn family_problems(family: &str) -> Vec<Problem> {
-    let mut rng = families::Rng(42);
+    let mut rng = Rng(42);
     (0..FAMILY_CASES).map(|_| families::case(family, &mut rng).expect("a known family")).collect()
 }
 
@@ -173,7 +152,7 @@ fn benches(c: &mut Criterion) {
     bench_cycle(&mut group, "uturn_mean", &family_problems("uturn"));
     // 100 fixture problems, each with a wind of up to 0.7 times its airspeed in any direction
     // (seed 7): the minimum-time search over the flight time.
-    let mut rng = families::Rng(7);
+    let mut rng = Rng(7);
     let winds: Vec<(Problem, Wind)> = problems
         .iter()
         .take(FAMILY_CASES)

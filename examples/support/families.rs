@@ -18,6 +18,10 @@ use nalgebra::Vector3;
 
 #[path = "../../tests/integration/reference.rs"]
 mod reference;
+#[path = "../../tests/integration/rng.rs"]
+mod rng;
+
+pub use rng::Rng;
 
 /// Every family, in the order the stress test reports them.
 pub const FAMILIES: [&str; 13] = [
@@ -36,32 +40,8 @@ pub const FAMILIES: [&str; 13] = [
     "nearcoll5",
 ];
 
-/// SplitMix64, as in the tests.
-pub struct Rng(pub u64);
-
 impl Rng {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-
-    pub fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
-            let n = v.norm();
-            if n > 0.1 && n <= 1.0 {
-                return v / n;
-            }
-        }
-    }
-
+    /// `1` or `-1`, evenly.
     pub fn sign(&mut self) -> f64 {
         if self.next_f64() < 0.5 { 1.0 } else { -1.0 }
     }

@@ -6,6 +6,7 @@ use serde_json::Value;
 
 pub use crate::reference::reference_cases;
 use crate::reference::vec3;
+pub use crate::rng::Rng;
 
 /// A response, read whole.
 pub struct Reply {
@@ -81,33 +82,8 @@ pub fn v3(v: &Value) -> Vector3<f64> {
     vec3(v)
 }
 
-/// SplitMix64: a tiny seeded generator, so every property test is reproducible from its seed.
-pub struct Rng(pub u64);
-
+// What only the tests draw, beside the shared generator's own draws (`rng.rs`).
 impl Rng {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-
-    /// A uniformly random unit vector.
-    pub fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
-            let n = v.norm();
-            if n > 0.1 && n <= 1.0 {
-                return v / n;
-            }
-        }
-    }
-
     /// A vehicle like the fixture's: airspeed 10-40 m/s, load factor 1.1-3.0, standard gravity.
     pub fn vehicle(&mut self) -> Vehicle {
         Vehicle::from_performance(self.range(10.0, 40.0), self.range(1.1, 3.0), STANDARD_GRAVITY).unwrap()

@@ -15,6 +15,7 @@ mod layout;
 mod limits;
 mod readme;
 mod reference;
+mod rng;
 mod solver_degenerate;
 mod solver_dubins;
 mod solver_properties;
