@@ -17,51 +17,22 @@ import sys
 import tempfile
 import urllib.request
 
+import cases
 import geojson
 import geojson.geometry
+from cases import FIGURE4
 from lxml import etree
 from pymavlink import mavwp
 
 BASE = sys.argv[1].rstrip("/") if len(sys.argv) > 1 else "http://127.0.0.1:8080"
 ORIGIN = {"latitude": 47.397742, "longitude": 8.545594, "altitude": 488.0}
-VEHICLE = {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
-PLAN = {
-    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
-    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
-    "vehicle": VEHICLE,
-    "origin": ORIGIN,
-    "sample_step": 25.0,
-    "chord_tolerance": 5.0,
-}
-ROUTE = {
-    "waypoints": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [600, 300, 50]},
-        {"position": [1200, -200, 100]},
-        {"position": [1800, 400, 120], "direction": [0, 1, 0]},
-    ],
-    "vehicle": VEHICLE,
-    "origin": ORIGIN,
-    "sample_step": 25.0,
-    "chord_tolerance": 5.0,
-}
+PLAN = dict(FIGURE4, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
+ROUTE = dict(cases.ROUTE, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
 # In a wind of a third of the airspeed the samples, and so every export, are over the ground.
 WIND = [4.0, -3.0, 0.2]
 WIND_PLAN = dict(PLAN, wind=WIND)
 WIND_ROUTE = dict(ROUTE, wind=WIND)
-TRIP = {
-    "targets": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [1200, -200, 100]},
-        {"position": [600, 300, 50]},
-        {"position": [1800, 400, 120]},
-        {"position": [900, 900, 80]},
-    ],
-    "vehicle": VEHICLE,
-    "origin": ORIGIN,
-    "sample_step": 25.0,
-    "chord_tolerance": 5.0,
-}
+TRIP = dict(cases.TRIP, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
 # Degrees and metres: the formats carry the service's numbers in full, so agreement is to rounding.
 DEG, METRES = 1e-9, 1e-6
 

@@ -12,14 +12,9 @@ import urllib.error
 import urllib.request
 from typing import Any
 
+from cases import FIGURE4
 from prometheus_client.openmetrics.parser import text_string_to_metric_families as parse_openmetrics
 from prometheus_client.parser import text_string_to_metric_families as parse_prometheus
-
-FIGURE4 = {
-    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
-    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-}
 
 
 def check(condition: bool, what: str) -> None:

@@ -42,11 +42,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-FIGURE4 = {
-    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
-    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-}
+from cases import FIGURE4
+
 # Near-collinear with opposite headings (the start heads away from the goal, which heads back):
 # nearcoll case 480 of `seeding_stress` (seed 42), the slowest plan of its 500-case runs and
 # within a tenth of the slowest of the 5 000 configurations it draws from its costliest families

@@ -31,13 +31,8 @@ import statistics
 import subprocess
 import sys
 
+from cases import FIGURE4
 from serve import start
-
-FIGURE4 = {
-    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
-    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-}
 
 
 def sums(connection: http.client.HTTPConnection) -> dict[str, float]:

@@ -36,9 +36,9 @@ import time
 import urllib.error
 import urllib.request
 
+from cases import VEHICLE
 from serve import start
 
-VEHICLE = {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81}
 R_V = 15.0**2 / (9.81 * (1.2002 - 1.0))
 HEADINGS = 16
 

@@ -27,38 +27,15 @@ import urllib.request
 from pathlib import Path
 from typing import Any
 
+from cases import FIGURE4, ROUTE, TRIP
 from PIL import Image
 from playwright.sync_api import ConsoleMessage, Page, Request, sync_playwright
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 COLOURS = {"CSC1": (0xD6, 0x27, 0x28), "CSC2": (0x1F, 0x77, 0xB4), "CSC3": (0x2C, 0xA0, 0x2C), "CSC4": (0x94, 0x67, 0xBD)}
-ROUTE = {
-    "waypoints": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [600, 300, 50]},
-        {"position": [1200, -200, 100]},
-        {"position": [1800, 400, 120], "direction": [0, 1, 0]},
-    ],
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-}
+# The paper's example in a wind of a third of the airspeed.
+WIND_PLAN = dict(FIGURE4, wind=[5.0, 0.0, 0.0])
 
-# The paper's example in a wind of a third of the airspeed, and a trip through five targets.
-WIND_PLAN = {
-    "start": {"position": [0, 0, 0], "direction": [0, 1, 0]},
-    "goal": {"position": [300, 400, 500], "direction": [0.8270, -0.3678, 0.4252]},
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-    "wind": [5.0, 0.0, 0.0],
-}
-TRIP = {
-    "targets": [
-        {"position": [0, 0, 0], "direction": [1, 0, 0]},
-        {"position": [1200, -200, 100]},
-        {"position": [600, 300, 50]},
-        {"position": [1800, 400, 120]},
-        {"position": [900, 900, 80]},
-    ],
-    "vehicle": {"airspeed": 15.0, "max_load_factor": 1.2002, "gravity": 9.81},
-}
 
 class Failed(Exception):
     pass
