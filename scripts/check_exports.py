@@ -20,13 +20,12 @@ import urllib.request
 import cases
 import geojson
 import geojson.geometry
-from cases import FIGURE4
 from lxml import etree
 from pymavlink import mavwp
 
 BASE = sys.argv[1].rstrip("/") if len(sys.argv) > 1 else "http://127.0.0.1:8080"
 ORIGIN = {"latitude": 47.397742, "longitude": 8.545594, "altitude": 488.0}
-PLAN = dict(FIGURE4, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
+PLAN = dict(cases.FIGURE4, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
 ROUTE = dict(cases.ROUTE, origin=ORIGIN, sample_step=25.0, chord_tolerance=5.0)
 # In a wind of a third of the airspeed the samples, and so every export, are over the ground.
 WIND = [4.0, -3.0, 0.2]
@@ -218,14 +217,14 @@ def main():
     # The geojson package rounds coordinates to 6 decimals (about 0.1 m) when it builds geometries;
     # the service writes them in full, and the comparison is of the full numbers.
     geojson.geometry.DEFAULT_PRECISION = 17
-    cases = (
+    requests = (
         ("/v1/plan", PLAN),
         ("/v1/route", ROUTE),
         ("/v1/plan", WIND_PLAN),
         ("/v1/route", WIND_ROUTE),
         ("/v1/trip", TRIP),
     )
-    for path, body in cases:
+    for path, body in requests:
         response, tracks = json_tracks(path, body)
         check_geojson(path, body, tracks)
         check_kml(path, body, tracks)

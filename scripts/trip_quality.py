@@ -39,7 +39,8 @@ import urllib.request
 from cases import VEHICLE
 from serve import start
 
-R_V = 15.0**2 / (9.81 * (1.2002 - 1.0))
+# The vehicle's r_v, metres: va^2 / (g (eta - 1)).
+R_V = VEHICLE["airspeed"] ** 2 / (VEHICLE["gravity"] * (VEHICLE["max_load_factor"] - 1.0))
 HEADINGS = 16
 
 
