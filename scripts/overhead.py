@@ -159,19 +159,20 @@ def main() -> int:
             run(port, 200, two_writes)  # warm-up
         overheads: list[list[float]] = [[] for _ in names]
         ratios: list[list[float]] = [[] for _ in names]
+        # Each line names its binary only when there are two.
+        labels = [f" ({name})" if baseline else "" for name in names]
         for i in range(runs):
-            for k, (name, port) in enumerate(zip(names, ports)):
+            for k, (label, port) in enumerate(zip(labels, ports)):
                 request, solve = run(port, requests, two_writes)
-                overheads[k].append(request - solve)
-                ratios[k].append((request - solve) / solve)
-                label = f" ({name})" if baseline else ""
+                overhead = request - solve
+                overheads[k].append(overhead)
+                ratios[k].append(overhead / solve)
                 print(
                     f"run {i + 1}{label}: request {request:.1f} us, solve {solve:.1f} us, "
-                    f"overhead {request - solve:.1f} us ({(request - solve) / solve:.2f} x the solve)",
+                    f"overhead {overhead:.1f} us ({overhead / solve:.2f} x the solve)",
                     flush=True,
                 )
-        for k, name in enumerate(names):
-            label = f" ({name})" if baseline else ""
+        for k, label in enumerate(labels):
             print(
                 f"overhead median of {runs} runs{label}: {statistics.median(overheads[k]):.1f} us, "
                 f"{statistics.median(ratios[k]):.2f} x the solve"
