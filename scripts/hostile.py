@@ -43,6 +43,7 @@ from collections.abc import Callable
 from typing import Any
 
 from cases import FIGURE4
+from serve import free_port
 
 # Near-collinear with opposite headings (the start heads away from the goal, which heads back):
 # nearcoll case 480 of `seeding_stress` (seed 42), the slowest plan of its 500-case runs and
@@ -96,9 +97,7 @@ class Server:
     """A release server on a free port, with the given flags and stderr."""
 
     def __init__(self, binary: str, *flags: str, stderr: Any = subprocess.DEVNULL, env: dict[str, str] | None = None):
-        with socket.socket() as s:
-            s.bind(("127.0.0.1", 0))
-            self.port = s.getsockname()[1]
+        self.port = free_port()
         environment = dict(os.environ, HOST="127.0.0.1", PORT=str(self.port), RUST_LOG="info", **(env or {}))
         self.process = subprocess.Popen([binary, *flags], stderr=stderr, env=environment, preexec_fn=raise_fd_limit)
         deadline = time.time() + 10
