@@ -1,6 +1,8 @@
 //! Wind stress test: the wind search ([`plan_in_wind`]) against a scan of `T` eight times denser
-//! with a full still-air plan at every scanned `T`, over the solver's adversarial families, each
-//! case in a wind of up to 0.7 times its airspeed in any direction.
+//! (where the virtual goal comes within `CLOSE_DISTANCE` `r_v` of the start, eight times the
+//! search's own finer steps there) with a full still-air plan at every scanned `T`, to every
+//! virtual goal, within `4 r_v` of the start too ([`Problem::virtual_goal`]), over the solver's
+//! adversarial families, each case in a wind of up to 0.7 times its airspeed in any direction.
 //!
 //! ```text
 //! cargo run --release --example wind_stress -- FAMILY|all [CASES]
@@ -25,7 +27,7 @@ use std::time::Instant;
 
 use csc3d::deadline::Deadline;
 use csc3d::model::{Pose, Problem, Wind};
-use csc3d::solver::wind::{plan_in_wind, scan_steps};
+use csc3d::solver::wind::{CLOSE_DISTANCE, CLOSE_SUBDIVISION, plan_in_wind, scan_steps};
 use csc3d::solver::{CscType, plan, plan_with_roots_until};
 use families::{FAMILIES, Rng, case};
 
@@ -35,7 +37,7 @@ const DENSER: usize = 8;
 /// The still-air problem to the virtual goal of `T = t`, where it is not refused.
 fn virtual_problem(problem: &Problem, wind: &Wind, t: f64) -> Option<Problem> {
     let goal = Pose { position: problem.goal().position - wind.velocity() * t, ..*problem.goal() };
-    Problem::new(*problem.start(), goal, *problem.vehicle()).ok()
+    Problem::virtual_goal(*problem.start(), goal, *problem.vehicle()).ok()
 }
 
 /// `F = L - V T` of each type at `T = t`: the full plan to the virtual goal.
@@ -54,9 +56,29 @@ fn arrival_error(problem: &Problem, wind: &Wind, kind: CscType, t: f64) -> Optio
     roots.of(kind).iter().map(|r| (r.length - wind.airspeed() * t).abs()).min_by(f64::total_cmp)
 }
 
+/// The scanned `T` of the reference: `steps` intervals over `(lo, hi)`, each one over which the
+/// virtual goal comes within `CLOSE_DISTANCE` `r_v` of the start (checked at the interval's ends
+/// and its closest point) cut into `CLOSE_SUBDIVISION`, as the search cuts its own.
+fn reference_times(problem: &Problem, wind: &Wind, (lo, hi): (f64, f64), steps: usize) -> Vec<f64> {
+    let d = problem.goal().position - problem.start().position;
+    let w = wind.velocity();
+    let close = CLOSE_DISTANCE * problem.vehicle().vertical_radius();
+    let at = |i: usize| lo + (hi - lo) * i as f64 / steps as f64;
+    let mut times = Vec::new();
+    for i in 0..=steps {
+        let (a, b) = (at(i), at(i + 1));
+        let t_closest = (d.dot(&w) / w.norm_squared().max(f64::MIN_POSITIVE)).clamp(a, b);
+        let near = i < steps && [a, b, t_closest].iter().any(|t| (d - w * *t).norm() <= close);
+        let parts = if near { CLOSE_SUBDIVISION } else { 1 };
+        times.extend((0..parts).map(|j| a + (b - a) * j as f64 / parts as f64));
+    }
+    times
+}
+
 /// Each type's first zero of `F` by a scan of `DENSER` times as many intervals as the search's
-/// (`scan_steps`) over a bracket a little wider than the search's, each sign change bisected and
-/// kept where `F` is continuous.
+/// (`scan_steps`, and where the virtual goal is close, `CLOSE_SUBDIVISION` times as many again)
+/// over a bracket a little wider than the search's, each sign change bisected and kept where `F`
+/// is continuous.
 fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
     let (v, w) = (wind.airspeed(), wind.velocity().norm());
     let distance = problem.distance();
@@ -65,11 +87,10 @@ fn scanned(problem: &Problem, wind: &Wind) -> [Option<f64>; 4] {
     let steps = DENSER * scan_steps(problem, wind);
     let mut zeros = [None; 4];
     let mut previous: [Option<(f64, f64)>; 4] = [None; 4];
-    for i in 0..=steps {
+    for t in reference_times(problem, wind, (lo, hi), steps) {
         if zeros.iter().all(Option::is_some) {
             break;
         }
-        let t = lo + (hi - lo) * i as f64 / steps as f64;
         let values = f(problem, wind, t);
         for k in 0..4 {
             if zeros[k].is_some() {

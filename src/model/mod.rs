@@ -67,6 +67,11 @@ pub fn coordinate_limit(vehicle: &Vehicle) -> f64 {
 /// 1e7 in 80 directions per decade; 2 of 80 missed at 1e8).
 pub const MAX_DISTANCE_RATIO: f64 = 1e7;
 
+/// The least distance, in `r_v`, of a virtual goal from the start ([`Problem::virtual_goal`]):
+/// closer, the direction from the start to it, which the seeding's search region is centred on,
+/// is lost to rounding (at zero it does not exist).
+pub const COINCIDENT_DISTANCE: f64 = 1e-9;
+
 /// Why a vehicle or a problem could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ModelError {
@@ -491,8 +496,26 @@ impl Problem {
     /// vertical radii; [`ModelError::TooClose`] when the existence check fails;
     /// [`ModelError::OutOfRange`] for a coordinate beyond [`coordinate_limit`] (start first).
     pub fn new(start: Pose, goal: Pose, vehicle: Vehicle) -> Result<Self, ModelError> {
+        Self::checked(start, goal, vehicle, 4.0 * vehicle.vertical_radius())
+    }
+
+    /// A problem whose goal is a virtual goal of the wind search ([`crate::solver::wind`]): the
+    /// checks of [`Problem::new`] but the existence condition. `|Xf - X0| > 4 r_v` is what the
+    /// poses a client sends must meet (under it the paper's construction promises every type a
+    /// root); a virtual goal `goal - w T` may come closer, where some types still have roots and
+    /// others none, and the solver's verifier decides which are returned. The goal must still be
+    /// more than [`COINCIDENT_DISTANCE`] `r_v` from the start: the direction to it must exist.
+    ///
+    /// # Errors
+    /// As [`Problem::new`], with [`ModelError::TooClose`] only at [`COINCIDENT_DISTANCE`] `r_v` or
+    /// closer.
+    pub fn virtual_goal(start: Pose, goal: Pose, vehicle: Vehicle) -> Result<Self, ModelError> {
+        Self::checked(start, goal, vehicle, COINCIDENT_DISTANCE * vehicle.vertical_radius())
+    }
+
+    /// [`Problem::new`]'s checks with the existence threshold `min_distance`, metres.
+    fn checked(start: Pose, goal: Pose, vehicle: Vehicle, min_distance: f64) -> Result<Self, ModelError> {
         let distance = scaled_norm(&(goal.position - start.position));
-        let min_distance = 4.0 * vehicle.vertical_radius();
         let max_distance = MAX_DISTANCE_RATIO * vehicle.vertical_radius();
         if !distance.is_finite() || distance > max_distance {
             return Err(ModelError::TooFar { distance, max_distance });

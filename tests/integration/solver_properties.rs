@@ -104,6 +104,30 @@ fn assert_same_lengths(a: [Option<f64>; 4], b: [Option<f64>; 4], label: &str) {
     }
 }
 
+/// The wind search plans virtual goals within `4 r_v` of the start too
+/// ([`Problem::virtual_goal`]): there the seeding searches the whole sphere of tangents (its cone,
+/// `asin(4 r_v / |D|)`, is clamped to a half turn) and a type may have no root. Every path
+/// reported passes the independent check, and types with no root are reported as no path: both
+/// happen.
+#[test]
+fn every_path_to_a_goal_within_4_r_v_passes_an_independent_check_and_some_types_have_none() {
+    let mut rng = Rng(41);
+    let (mut found, mut none) = (0, 0);
+    for i in 0..2000 {
+        let vehicle = rng.vehicle();
+        let x0 = Vector3::new(rng.range(-1e3, 1e3), rng.range(-1e3, 1e3), rng.range(-1e3, 1e3));
+        let d = rng.unit() * rng.range(0.01, 4.0) * vehicle.vertical_radius();
+        let pose = |x, v| Pose::new(x, v).unwrap();
+        let p = Problem::virtual_goal(pose(x0, rng.unit()), pose(x0 + d, rng.unit()), vehicle).unwrap();
+        let planned = plan(&p);
+        assert_sane(&p, &planned, &format!("case {i} at {} r_v", d.norm() / vehicle.vertical_radius()));
+        for c in &planned.candidates {
+            if c.path().is_some() { found += 1 } else { none += 1 }
+        }
+    }
+    assert!(found > 5000 && none > 0, "{found} types found, {none} with no path");
+}
+
 #[test]
 fn every_reported_path_passes_an_independent_check_over_random_configurations() {
     let mut rng = Rng(1);

@@ -1,8 +1,12 @@
 //! Where a problem sits changes nothing: every fixture configuration moved up to the coordinate
 //! bound gives the same lengths and the same found pattern as where it is, and a position past the
-//! bound is refused with a pointer to it.
+//! bound is refused with a pointer to it; and the one check a virtual goal of the wind search is
+//! spared.
 
-use csc3d::model::{End, MAX_COORDINATE, ModelError, Pose, Problem, Vehicle, coordinate_limit};
+use csc3d::model::{
+    COINCIDENT_DISTANCE, End, MAX_COORDINATE, MAX_DISTANCE_RATIO, ModelError, Pose, Problem, Vehicle,
+    coordinate_limit,
+};
 use csc3d::solver::verify::verify;
 use csc3d::solver::{Candidate, CscType, plan};
 use nalgebra::Vector3;
@@ -206,4 +210,21 @@ fn a_frame_too_coarse_for_the_turn_radius_is_refused() {
             panic!("{} fails verification in the caller's frame: {e}", path.kind);
         }
     }
+}
+
+#[test]
+fn a_virtual_goal_may_be_within_4_r_v_but_not_on_the_start() {
+    let v = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+    let rv = v.vertical_radius();
+    let pose = |x: f64| Pose::new(Vector3::new(x, 0.0, 0.0), Vector3::x()).unwrap();
+    assert!(matches!(Problem::new(pose(0.0), pose(2.0 * rv), v), Err(ModelError::TooClose { .. })));
+    let close = Problem::virtual_goal(pose(0.0), pose(2.0 * rv), v).unwrap();
+    assert_eq!(close.distance(), 2.0 * rv);
+    for on_start in [0.0, 0.5 * COINCIDENT_DISTANCE * rv] {
+        let refused = Problem::virtual_goal(pose(0.0), pose(on_start), v);
+        assert!(matches!(refused, Err(ModelError::TooClose { .. })), "{on_start}: {refused:?}");
+    }
+    // The other checks stand.
+    let far = MAX_DISTANCE_RATIO * rv * 2.0;
+    assert!(matches!(Problem::virtual_goal(pose(0.0), pose(far), v), Err(ModelError::TooFar { .. })));
 }

@@ -48,12 +48,12 @@ fn case(rng: &mut Rng, i: usize) -> (Problem, Wind) {
     (Problem::new(start, goal, vehicle).unwrap(), wind)
 }
 
-/// `F(T) = L(T) - V T` of `kind` to the virtual goal `goal - w T`, or `None` where the virtual
-/// problem is refused or the type has no path.
+/// `F(T) = L(T) - V T` of `kind` to the virtual goal `goal - w T` (within `4 r_v` of the start
+/// too, as the search plans it), or `None` where the type has no path there.
 fn f(problem: &Problem, wind: &Wind, kind: CscType, t: f64) -> Option<f64> {
     let goal =
         Pose { position: problem.goal().position - wind.velocity() * t, direction: problem.goal().direction };
-    let virtual_problem = Problem::new(*problem.start(), goal, *problem.vehicle()).ok()?;
+    let virtual_problem = Problem::virtual_goal(*problem.start(), goal, *problem.vehicle()).ok()?;
     plan(&virtual_problem).path(kind).map(|p| p.length - wind.airspeed() * t)
 }
 

@@ -28,9 +28,8 @@ fn vec_json(v: &Vector3<f64>) -> Value {
 }
 
 /// A random mission: `n` waypoints 7 to 14 r_v apart, climbing or descending gently, directions
-/// given where `given(i)`, and a wind of up to `0.6 V` with a small vertical part. Legs are kept
-/// that long because a short leg in a strong tailwind can have its virtual goal pass within
-/// `4 r_v` of its start before the first root, where the solver's contract refuses it (a 422).
+/// given where `given(i)`, and a wind of up to `0.6 V` with a small vertical part (short legs in a
+/// strong tailwind have a test of their own).
 fn mission(rng: &mut Rng, n: usize, given: impl Fn(usize) -> bool) -> (Vehicle, Vec<Value>, Wind) {
     let vehicle = rng.vehicle();
     let at = Vector3::new(rng.range(-300.0, 300.0), rng.range(-300.0, 300.0), rng.range(50.0, 300.0));
@@ -276,6 +275,77 @@ async fn a_routes_directions_can_be_ground_courses() {
     let (_, air) = air_pose(first, first["length"].as_f64().unwrap());
     let ground = (air * wind.airspeed() + wind.velocity()).normalize();
     assert!((ground - v3(&directions[1])).norm() <= 1e-9, "the chosen course {} is flown", directions[1]);
+}
+
+/// Short legs (4.05 to 6 `r_v`) in a tailwind of 0.4 to 0.7 V: the virtual goal `goal - w T` of
+/// each leg passes within `4 r_v` of its start before any type arrives. The route flies (each leg
+/// integrated through the wind ends at its waypoint in its direction), and every cell of the
+/// table over the same poses is a number, the fastest of its plan.
+#[tokio::test]
+async fn short_legs_in_a_strong_tailwind_fly_as_routes_and_table_cells() {
+    let mut rng = Rng(0x7a11);
+    let vehicle = Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+    let r_v = vehicle.vertical_radius();
+    for m in 0..6 {
+        let course = rng.range(0.0, std::f64::consts::TAU);
+        let along = Vector3::new(course.cos(), course.sin(), 0.0);
+        let mut at = Vector3::new(0.0, 0.0, 100.0);
+        let mut waypoints = Vec::new();
+        for _ in 0..3 {
+            let h = rng.range(0.0, std::f64::consts::TAU);
+            waypoints.push(json!({"position": vec_json(&at), "direction": [h.cos(), h.sin(), 0.0]}));
+            let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), rng.range(-0.3, 0.3));
+            at += turn * along * rng.range(4.05, 6.0) * r_v;
+        }
+        let wind = Wind::new(along * vehicle.airspeed() * rng.range(0.4, 0.7), vehicle.airspeed()).unwrap();
+        let w = vec_json(&wind.velocity());
+        let route =
+            post("/v1/route", &json!({"waypoints": waypoints, "vehicle": vehicle_json(&vehicle), "wind": w}))
+                .await;
+        assert_eq!(route.status, 200, "mission {m}: {}", route.text);
+        for (i, leg) in route.json()["legs"].as_array().unwrap().iter().enumerate() {
+            let (from, to) = (v3(&waypoints[i]["position"]), v3(&waypoints[i + 1]["position"]));
+            let (end, direction) = integrated_end(&leg["candidate"], from, &wind);
+            let length = leg["length"].as_f64().unwrap();
+            assert!(
+                (end - to).norm() <= 1e-6 * length,
+                "mission {m} leg {i}: ends {} m off",
+                (end - to).norm()
+            );
+            let goal = v3(&waypoints[i + 1]["direction"]);
+            assert!(
+                (direction - goal).norm() <= 1e-6,
+                "mission {m} leg {i}: arrives {} off",
+                (direction - goal).norm()
+            );
+        }
+        let table =
+            post("/v1/table", &json!({"poses": waypoints, "vehicle": vehicle_json(&vehicle), "wind": w}))
+                .await;
+        assert_eq!(table.status, 200, "mission {m}: {}", table.text);
+        let table = table.json();
+        for i in 0..3 {
+            for j in (0..3).filter(|j| *j != i) {
+                let plan = post(
+                    "/v1/plan",
+                    &json!({"start": waypoints[i], "goal": waypoints[j], "vehicle": vehicle_json(&vehicle), "wind": w}),
+                )
+                .await;
+                if plan.status == 422 {
+                    // Poses within 4 r_v of each other (two legs apart, they can be): no problem.
+                    assert!(table["lengths"][i][j].is_null(), "mission {m} cell {i} {j}");
+                    continue;
+                }
+                let plan = plan.json();
+                let fastest =
+                    plan["candidates"].as_array().unwrap().iter().find(|c| c["id"] == plan["optimal"]);
+                let fastest =
+                    fastest.unwrap_or_else(|| panic!("mission {m} cell {i} {j}: no optimal: {plan}"));
+                assert_eq!(table["lengths"][i][j], fastest["length"], "mission {m} cell {i} {j}");
+                assert_eq!(table["durations"][i][j], fastest["duration"], "mission {m} cell {i} {j}");
+            }
+        }
+    }
 }
 
 #[tokio::test]

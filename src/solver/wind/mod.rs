@@ -21,8 +21,16 @@
 //!    the virtual goal within [`GOAL_STEP`] `r_v` of the last scanned `T`'s ([`scan_steps`]),
 //!    going up in `T` for all four types at once and stopping once every type has its first
 //!    zero. It starts at the last step below `t_min`, where the straight line to the virtual goal
-//!    takes `T` itself at `V` (`F > 0` up to there). `T` whose virtual goal is within `4 r_v` of
-//!    the start are skipped. Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which
+//!    takes `T` itself at `V` (`F > 0` up to there). A `T` whose virtual goal is within `4 r_v`
+//!    of the start is planned as any other ([`Problem::virtual_goal`]): the existence condition
+//!    is the client's poses', not the virtual goal's, and there a type may have roots or none
+//!    (only verified roots count, as everywhere; a tailwind on a short leg brings the virtual
+//!    goal that close before any type arrives). There the arcs are most of a path and its roots
+//!    change many times faster with the virtual goal than a long leg's: a step over which the
+//!    virtual goal comes within [`CLOSE_DISTANCE`] `r_v` of the start is cut into
+//!    [`CLOSE_SUBDIVISION`] scanned `T`, planned in full every [`CLOSE_FULL_EVERY`] of them (the
+//!    `T` between a step's ends are skipped while no type still searched has a root to follow).
+//!    Every [`FULL_EVERY`]-th scanned `T` is a full still-air plan, which
 //!    keeps all the roots it finds; at the `T` between, those roots are carried by continuation
 //!    ([`Carried`]: one Newton polish each, no seeding, from a seed on the line through the
 //!    branch's last two roots), and each type's `F` is that of its shortest carried root. A `T`
@@ -39,7 +47,7 @@
 //!    shortest path of the type must be that root (the lengths within [`SAME_ROOT`]), and that
 //!    plan's path is the candidate.
 //!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears,
-//!    or the virtual goal comes within `4 r_v` of the start), `F` may reach zero just before: the
+//!    or the virtual goal comes onto the start), `F` may reach zero just before: the
 //!    edge is bisected along the carried branch ([`EDGE_STEPS`] steps) for a `T` with `F <= 0`,
 //!    refined and confirmed as above; where there is none, the full plan at the last `T` before
 //!    the edge must have that root as its type's shortest. Where the type appears between two
@@ -80,26 +88,18 @@
 
 use nalgebra::Vector3;
 
+mod grid;
+
+use grid::Scanned;
+pub use grid::{
+    CLOSE_DISTANCE, CLOSE_FULL_EVERY, CLOSE_SUBDIVISION, FULL_EVERY, GOAL_STEP, MAX_SCAN_STEPS, SCAN_STEPS,
+    scan_steps,
+};
+
 use super::continuation::{Carried, Target};
 use super::{Candidate, CscPath, CscType, NoSolution, Plan, Roots, plan_until, plan_with_roots_until};
 use crate::deadline::{Deadline, Stopped};
 use crate::model::{Pose, Problem, Wind};
-
-/// The fewest intervals of the scan over the bracket of `T` ([`scan_steps`]).
-pub const SCAN_STEPS: usize = 48;
-
-/// How far, in `r_v`, the virtual goal may move between two scanned `T` ([`scan_steps`]).
-pub const GOAL_STEP: f64 = 0.7;
-
-/// The most intervals of a scan ([`scan_steps`]), reached only in a wind within a few parts in a
-/// thousand of the airspeed, where the bracket grows without bound.
-pub const MAX_SCAN_STEPS: usize = 100_000;
-
-/// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
-/// plan's roots there ([`Carried`]). (A scan reaches its last zero within about 20 `T`, so most
-/// searches plan in full only where they start and where a type loses its carried root;
-/// BENCHMARKS.md has `examples/wind_stress` at 8, 16, 24 and 32.)
-pub const FULL_EVERY: usize = 24;
 
 /// Bisections of the edge where a type vanishes after a positive `F` ([`plan_in_wind`], step 3).
 pub const EDGE_STEPS: usize = 24;
@@ -111,10 +111,6 @@ pub const JUMP_TOLERANCE: f64 = 1e-7;
 /// lengths agree to this, relatively (roots converge to `1e-12`; distinct roots of a type differ
 /// by far more).
 const SAME_ROOT: f64 = 1e-9;
-
-/// The bound of the arcs' share of a path, in `r_v`: at most a full turn each (`2 pi r_v`), and
-/// the straight at most `|D| + 4 r_v` ([`plan_in_wind`]).
-const ARCS_BOUND: f64 = 4.0 * std::f64::consts::PI + 4.0;
 
 /// How a type arrives in the wind.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,7 +130,7 @@ impl Arrival {
     /// direction (what the air path was planned, built and verified for).
     pub fn air_problem(&self, problem: &Problem) -> Problem {
         let goal = Pose { position: self.virtual_goal, direction: problem.goal().direction };
-        Problem::new(*problem.start(), goal, *problem.vehicle()).expect("the search planned it")
+        Problem::virtual_goal(*problem.start(), goal, *problem.vehicle()).expect("the search planned it")
     }
 }
 
@@ -201,35 +197,6 @@ pub fn plan_in_wind(problem: &Problem, wind: &Wind, deadline: &Deadline) -> Resu
     Ok(WindPlan { plan: Plan { candidates, optimal }, arrivals, plans, carried, fell_back })
 }
 
-/// The bracket of `T` (module, step 1): `F > 0` below its first end, and `F < 0` beyond its
-/// second wherever the type exists.
-fn bracket(problem: &Problem, v: f64, w: &Vector3<f64>) -> (f64, f64) {
-    let distance = problem.distance();
-    let t_lo = distance / (v + w.norm());
-    let t_hi = (distance + ARCS_BOUND * problem.vehicle().vertical_radius()) / (v - w.norm());
-    (t_lo, t_hi)
-}
-
-/// Intervals of the scan over the bracket of `T` for `problem` in `wind`: [`SCAN_STEPS`], or as
-/// many as keep the virtual goal within [`GOAL_STEP`] `r_v` of where it was at the scanned `T`
-/// before (at most [`MAX_SCAN_STEPS`]). A type's roots and lengths change with the virtual
-/// goal's position, on the scale of a turn's radius, and it moves `|w|` times the step: in a wind
-/// of `0.7 V` a bracket of 48 steps let it move up to 3 `r_v`, which is how a type that existed
-/// for less than one step was missed. The scan walks only from the straight line's time to the
-/// last zero, a few `r_v` of the goal's movement, so the count costs little beyond the
-/// bracket's minimum.
-pub fn scan_steps(problem: &Problem, wind: &Wind) -> usize {
-    let w = wind.velocity();
-    steps_over(problem, &w, bracket(problem, wind.airspeed(), &w))
-}
-
-/// [`scan_steps`] over the bracket `(t_lo, t_hi)` of `problem` in a wind `w`.
-fn steps_over(problem: &Problem, w: &Vector3<f64>, (t_lo, t_hi): (f64, f64)) -> usize {
-    let moves = w.norm() * (t_hi - t_lo) / (GOAL_STEP * problem.vehicle().vertical_radius());
-    // No wind moves the goal by 0; `as` saturates.
-    (moves.ceil().min(MAX_SCAN_STEPS as f64) as usize).max(SCAN_STEPS)
-}
-
 /// Whether roots of one type `length` and `other` long are the same root ([`SAME_ROOT`]).
 fn same_root(length: f64, other: f64) -> bool {
     (length - other).abs() <= SAME_ROOT * other
@@ -257,12 +224,12 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// The still-air problem to the virtual goal of `T = t`; `None` where it is refused (the
-    /// virtual goal within `4 r_v` of the start).
+    /// The still-air problem to the virtual goal of `T = t` ([`Problem::virtual_goal`]: within
+    /// `4 r_v` of the start too); `None` only where the virtual goal is on the start.
     fn virtual_problem(&self, t: f64) -> Option<Problem> {
         let goal = self.problem.goal();
         let target = Pose { position: goal.position - self.w * t, direction: goal.direction };
-        Problem::new(*self.problem.start(), target, *self.problem.vehicle()).ok()
+        Problem::virtual_goal(*self.problem.start(), target, *self.problem.vehicle()).ok()
     }
 
     /// `found` with the fastest type's zero confirmed by a full plan there ([`Search::planned`])
@@ -313,22 +280,9 @@ impl Search<'_> {
         seed.to(&target).or_else(again).filter(|r| r.kind == kind)
     }
 
-    /// The scanned `T`: [`scan_steps`] + 1 equally spaced over the bracket, less those more than
-    /// one step below `t_min`, where the straight line to the virtual goal, flown at `V`, takes
-    /// `T` itself: `|Xf - X0 - w T| = V T`. Every path is at least that line, so `F > 0` up to
-    /// `t_min`, and a scan that starts at the last step below it finds what the whole scan finds.
-    fn times(&self) -> impl Iterator<Item = f64> + use<> {
-        let (v, w) = (self.v, self.w);
-        let d = self.problem.goal().position - self.problem.start().position;
-        let distance = d.norm();
-        let (t_lo, t_hi) = bracket(self.problem, v, &w);
-        // (V^2 - w^2) T^2 + 2 (D . w) T - |D|^2 = 0, its positive root.
-        let (a, b) = (v * v - w.norm_squared(), d.dot(&w));
-        let t_min = distance * distance / (b + (b * b + a * distance * distance).sqrt());
-        let steps = steps_over(self.problem, &w, (t_lo, t_hi));
-        let step = (t_hi - t_lo) / steps as f64;
-        let first = (((t_min - t_lo) / step).floor() as usize).saturating_sub(1).min(steps);
-        (first..=steps).map(move |i| t_lo + (t_hi - t_lo) * i as f64 / steps as f64)
+    /// The scanned `T` of this search ([`grid::times`]).
+    fn times(&self) -> impl Iterator<Item = Scanned> + use<> {
+        grid::times(self.problem, self.v, self.w)
     }
 
     /// Steps 2 to 4 of the module: each type's first zero. With `carry`, only every
@@ -357,9 +311,15 @@ impl Search<'_> {
         let mut t_before: Option<f64> = None;
         // The scan stops when each type has its first zero: a type's zero depends only on the
         // scan up to it, so the later `T` are not planned.
-        for t in self.times() {
+        for Scanned { t, full_every, between } in self.times() {
             if done.iter().all(|d| *d) {
                 break;
+            }
+            // Between a close step's ends with no type still searched present at the last `T`:
+            // nothing to follow, and a type's appearance is looked for at the steps' own `T` (its
+            // edge bisected there, `Search::after_appearing`), as on a long leg.
+            if between && (0..4).all(|k| done[k] || previous[k].is_none()) {
+                continue;
             }
             // The roots at the scanned `T` before this one, then those at `t` too.
             self.known.clear();
@@ -370,7 +330,7 @@ impl Search<'_> {
             let mut gone = [false; 4];
             let mut planned: [Option<CscPath>; 4] = [None; 4];
             let problem = self.virtual_problem(t);
-            if carry && since_full % FULL_EVERY != 0 && !roots.is_empty() {
+            if carry && since_full % full_every != 0 && !roots.is_empty() {
                 self.deadline.check()?;
                 if let Some(problem) = &problem {
                     // Roots of the types whose zero is known are not carried on.
@@ -459,10 +419,10 @@ impl Search<'_> {
                             self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?
                         }
                     }
-                    // The type appears (or the virtual goal leaves 4 r_v) already past its zero
-                    // at `t`: F may be positive just after the edge, so look there, along the
-                    // branch of the root at `t` carried back (a zero found is checked as any
-                    // other, `Search::refine_carried`; where none is, the scan goes on).
+                    // The type appears already past its zero at `t`: F may be positive just
+                    // after the edge, so look there, along the branch of the root at `t` carried
+                    // back (a zero found is checked as any other, `Search::refine_carried`; where
+                    // none is, the scan goes on).
                     (None, Some((fb, rb))) if fb <= 0.0 => match t_before {
                         Some(ta) => self.after_appearing(kind, ta, (t, fb, rb))?,
                         None => None,
@@ -477,7 +437,7 @@ impl Search<'_> {
                     (Some(a), Some((fb, _))) if a.1 > 0.0 && fb > 0.0 && (gone[k] || (full && fb > a.1)) => {
                         self.before_vanishing_carried(kind, a, t)?.flatten()
                     }
-                    // The type vanishes (or the virtual goal comes within 4 r_v) after a positive
+                    // The type vanishes (or the virtual goal comes onto the start) after a positive
                     // F: F may reach zero just before, so look there.
                     (Some(a), None) if a.1 > 0.0 => {
                         if carry {
