@@ -10,17 +10,40 @@
 //! the generator). It also prints how many iterations the found candidates' roots took (counts for
 //! 0, 1, ... and 12 or more). Families as in `seeding_stress`; `figure4` is the paper's example, and `fixture`
 //! the reference fixture's configurations in order, cycling (the cases of `plan/reference_mean`).
+//! `wind` is the minimum-time search of the first CASES fixture configurations (at most 100),
+//! each in the wind `plan/wind_mean` gives it (seed 7): it prints the still-air plans and carried
+//! roots the searches made.
 
 #[path = "support/families.rs"]
 mod families;
 
-use csc3d::model::Problem;
+use csc3d::deadline::Deadline;
+use csc3d::model::{Problem, Wind};
 use csc3d::solver::plan;
+use csc3d::solver::wind::plan_in_wind;
+
+/// The searches of `plan/wind_mean` (benches/solver.rs): the first `cases` fixture configurations,
+/// each in a wind of up to 0.7 times its airspeed in any direction (seed 7).
+fn wind_searches(cases: usize) {
+    let mut rng = families::Rng(7);
+    let (mut plans, mut carried) = (0, 0);
+    for p in families::fixture().iter().take(cases) {
+        let airspeed = p.vehicle().airspeed();
+        let wind =
+            Wind::new(rng.unit() * airspeed * rng.range(0.0, 0.7), airspeed).expect("below the airspeed");
+        let searched = plan_in_wind(std::hint::black_box(p), &wind, &Deadline::never()).expect("no deadline");
+        (plans, carried) = (plans + searched.plans, carried + searched.carried);
+    }
+    println!("wind: {cases} searches, {plans} still-air plans, {carried} carried roots");
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let family = args.next().unwrap_or_else(|| "random".into());
     let cases: usize = args.next().and_then(|n| n.parse().ok()).unwrap_or(100);
+    if family == "wind" {
+        return wind_searches(cases.min(100));
+    }
     let mut rng = families::Rng(42);
     let fixture = if family == "fixture" { families::fixture() } else { Vec::new() };
     let problems: Vec<Problem> = (0..cases)
