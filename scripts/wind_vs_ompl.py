@@ -21,13 +21,9 @@ but slower than its CCC path would pass unseen. Prints each failing case, a summ
 on any failure.
 
     python3 -m pip install ompl
-    python3 scripts/wind_vs_ompl.py target/release/csc3d [--cases 300] [--seed 1] [--known 34]
+    python3 scripts/wind_vs_ompl.py target/release/csc3d [--cases 300] [--seed 1] [--known N ...]
 
-CI runs it with `--known 34`: case 34 of seed 1 is a miss of the search that is older than the
-short tailwind legs (its virtual goal stays 7 r_v from the start). OMPL's path there is a right
-turn of almost exactly pi, a straight and a right turn: the CSC3 root crosses its zero 0.2 s
-before its initial arc passes pi and it becomes CSC1, between two scanned T, and csc3d answers
-0.8 s later.
+`--known` lists cases known to fail, reported but not counted (none at present).
 """
 
 from __future__ import annotations

@@ -134,6 +134,33 @@ fn each_types_time_is_the_first_zero_a_dense_scan_finds() {
     );
 }
 
+/// A level case whose CSC3 root reaches its zero 0.2 s before its initial arc passes a half turn
+/// (the root becomes CSC1), between two scanned `T`: the search took a later zero of another CSC3
+/// root, 0.8 s after. OMPL's `TrochoidStateSpace` (case 34 of `scripts/wind_vs_ompl.py`, seed 1)
+/// flies the case in 68.91188616405849 s, a right turn of almost exactly pi, a straight and a
+/// right turn.
+#[test]
+fn a_root_whose_arc_passes_a_half_turn_just_after_its_zero_arrives_at_that_zero() {
+    let vehicle = csc3d::model::Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap();
+    let pose = |x: [f64; 3], d: [f64; 3]| Pose::new(Vector3::from(x), Vector3::from(d)).unwrap();
+    let problem = Problem::new(
+        pose([0.0, 0.0, 0.0], [-0.7493375651213736, -0.6621882009655345, 0.0]),
+        pose([767.0205192392062, 379.9122065429887, 0.0], [0.19911645668253197, -0.9799758347419559, 0.0]),
+        vehicle,
+    )
+    .unwrap();
+    let wind = Wind::new(Vector3::new(1.6948800611770969, -3.1527215644594273, 0.0), 15.0).unwrap();
+    let planned = plan_in_wind(&problem, &wind, &Deadline::never()).unwrap();
+    let fastest = planned.arrivals.iter().flatten().map(|a| a.duration).fold(f64::INFINITY, f64::min);
+    let ompl = 68.91188616405849;
+    assert!(
+        (fastest - ompl).abs() <= 1e-9 * ompl,
+        "fastest {fastest} s, OMPL's {ompl} s: {:?}",
+        planned.arrivals
+    );
+    assert_eq!(planned.plan.optimal, Some(CscType::Csc3));
+}
+
 #[test]
 fn the_scan_moves_the_virtual_goal_at_most_goal_step_r_v_a_step() {
     let mut rng = Rng(0x5ca7_0f57);

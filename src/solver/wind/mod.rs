@@ -45,7 +45,12 @@
 //!    arrive (`|F| <= ` [`JUMP_TOLERANCE`] `V T`): it is the candidate. The fastest type's zero
 //!    (the candidate routes, tables and trips fly) is confirmed by a full plan there as well: its
 //!    shortest path of the type must be that root (the lengths within [`SAME_ROOT`]), and that
-//!    plan's path is the candidate.
+//!    plan's path is the candidate. Where that branch leaves the type by the pair's second `T`
+//!    (an arc passing a half turn, so the root is another type's) or does not get there, it may
+//!    reach zero before its edge: the edge is looked for as where a type vanishes (below), and
+//!    so it is in the scan of full plans before the refinement by full plans, whose shortest
+//!    root of the type can change sign more than once between the pair (regula falsi need not
+//!    find the first).
 //!    Where the type vanishes between two scanned `T` after a positive `F` (its root disappears,
 //!    or the virtual goal comes onto the start), `F` may reach zero just before: the
 //!    edge is bisected along the carried branch ([`EDGE_STEPS`] steps) for a `T` with `F <= 0`,
@@ -408,15 +413,32 @@ impl Search<'_> {
                     (Some(a), Some((fb, _))) if a.1 > 0.0 && fb <= 0.0 => {
                         if carry {
                             // Along the branch of the root at the first T: where it does not
-                            // change sign by `t`, another root did.
-                            let carried = self.carry(t, &a.2, &a.2, kind).filter(|r| r.length - v * t <= 0.0);
-                            let Some(rb) = carried else { return Ok(None) };
-                            match self.refine_carried(kind, a, (t, rb.length - v * t, rb))? {
+                            // change sign by `t`, another root did; where it leaves the type by
+                            // `t` (an arc passing a half turn), it may reach zero before its
+                            // edge, looked for as where a type vanishes; else another root did.
+                            let refined = match self.carry(t, &a.2, &a.2, kind) {
+                                Some(rb) if rb.length - v * t <= 0.0 => {
+                                    self.refine_carried(kind, a, (t, rb.length - v * t, rb))?
+                                }
+                                Some(_) => None,
+                                None => self.before_vanishing_carried(kind, a, t)?.flatten(),
+                            };
+                            match refined {
                                 Some(root) => Some(root),
                                 None => return Ok(None),
                             }
                         } else {
-                            self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?
+                            // By full plans; first, as above, where the branch of the root at the
+                            // first T leaves the type by `t`, its zero before the edge (the
+                            // shortest root of the type between can have several).
+                            let edge = match self.carry(t, &a.2, &a.2, kind) {
+                                None => self.before_vanishing_carried(kind, a, t)?.flatten(),
+                                Some(_) => None,
+                            };
+                            match edge {
+                                Some(root) => Some(root),
+                                None => self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?,
+                            }
                         }
                     }
                     // The type appears already past its zero at `t`: F may be positive just
