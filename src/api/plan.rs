@@ -75,10 +75,10 @@ pub const INLINE_IN_FLIGHT: usize = 4;
 /// near-collinear U-turn, about 0.2 ms; typical ones 5 to 50 us), less than the hop to the pool
 /// and back cost a request that comes alone (about 45 us: waking a parked pool thread, then the
 /// task), and the solver's own deadline stops it as it would on the pool. A request with samples
-/// or an export can write tens of thousands of points, and a plan in a wind costs about ten, so
+/// or an export can write tens of thousands of points, and a plan in a wind costs ten to twenty, so
 /// those go to the pool, under `--plan-queue`.
 fn runs_inline(req: &PlanRequest, format: Format) -> bool {
-    // A plan in a wind costs about ten still-air plans (the search over the flight time).
+    // A plan in a wind costs ten to twenty still-air plans (the search over the flight time).
     let calm = req.wind.as_ref().is_none_or(|w| w.0 == [0.0; 3]);
     format == Format::Json && req.sample_step.is_none() && calm
 }

@@ -80,7 +80,7 @@ pub struct TripOptions {
     pub exact_margin: f64,
     /// Small trips: at most this many orders get the full route search.
     pub exact_routes: usize,
-    /// In a wind, where every plan is about ten still-air plans: level headings per free target
+    /// In a wind, where every plan is ten to twenty still-air plans: level headings per free target
     /// in the order search, and at most this many orders routed.
     pub wind_headings: usize,
     /// See [`TripOptions::wind_headings`].
