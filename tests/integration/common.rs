@@ -134,6 +134,18 @@ pub fn problem(
     Problem::new(Pose::new(x0, v1).unwrap(), Pose::new(xf, v2).unwrap(), vehicle).unwrap()
 }
 
+/// A problem from raw parts whose goal may be within `4 r_v` of the start, as a virtual goal of
+/// the wind search may ([`Problem::virtual_goal`]; panics on the start itself).
+pub fn virtual_problem(
+    x0: Vector3<f64>,
+    v1: Vector3<f64>,
+    xf: Vector3<f64>,
+    v2: Vector3<f64>,
+    vehicle: Vehicle,
+) -> Problem {
+    Problem::virtual_goal(Pose::new(x0, v1).unwrap(), Pose::new(xf, v2).unwrap(), vehicle).unwrap()
+}
+
 /// The paper's vehicle.
 pub fn paper_vehicle() -> Vehicle {
     Vehicle::from_performance(15.0, 1.2002, 9.81).unwrap()

@@ -3,13 +3,13 @@
 
 use std::f64::consts::{PI, TAU};
 
-use csc3d::model::{Pose, Problem, Vehicle};
+use csc3d::model::{Problem, Vehicle};
 use csc3d::solver::{ArcKind, CscPath, CscType, plan};
 use dubins_paths::PathType;
 use dubins_paths::f64::{DubinsPath, PosRot};
 use nalgebra::Vector3;
 
-use crate::common::{Rng, problem};
+use crate::common::{Rng, problem, virtual_problem};
 use crate::solver_properties::assert_sane;
 
 /// Lengths agree to this relative precision (both sides are exact constructions).
@@ -64,18 +64,6 @@ fn horizontal_configurations_closer_than_3_r_v_report_nothing_wrong() {
         "{compared} type lengths as planar or shorter ({out_of_plane} out of the plane), {missed} missed"
     );
     assert!(compared > 2000, "compared {compared} type lengths");
-}
-
-/// The still-air problem from `x0` to a virtual goal `xf` ([`Problem::virtual_goal`]).
-fn virtual_problem(
-    x0: Vector3<f64>,
-    v1: Vector3<f64>,
-    xf: Vector3<f64>,
-    v2: Vector3<f64>,
-    vehicle: Vehicle,
-) -> Problem {
-    let pose = |x, v| Pose::new(x, v).unwrap();
-    Problem::virtual_goal(pose(x0, v1), pose(xf, v2), vehicle).unwrap()
 }
 
 /// `cases` random horizontal problems `range` (in `r_v`) long, made by `make`, each type against

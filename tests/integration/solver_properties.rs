@@ -5,7 +5,7 @@ use csc3d::model::{Pose, Problem, Vehicle};
 use csc3d::solver::{ArcKind, CscPath, CscType, Plan, plan};
 use nalgebra::{Rotation3, Vector3};
 
-use crate::common::{Rng, problem};
+use crate::common::{Rng, problem, virtual_problem};
 
 /// Relative agreement required between lengths of equivalent problems.
 const SAME_LENGTH: f64 = 1e-7;
@@ -117,8 +117,7 @@ fn every_path_to_a_goal_within_4_r_v_passes_an_independent_check_and_some_types_
         let vehicle = rng.vehicle();
         let x0 = Vector3::new(rng.range(-1e3, 1e3), rng.range(-1e3, 1e3), rng.range(-1e3, 1e3));
         let d = rng.unit() * rng.range(0.01, 4.0) * vehicle.vertical_radius();
-        let pose = |x, v| Pose::new(x, v).unwrap();
-        let p = Problem::virtual_goal(pose(x0, rng.unit()), pose(x0 + d, rng.unit()), vehicle).unwrap();
+        let p = virtual_problem(x0, rng.unit(), x0 + d, rng.unit(), vehicle);
         let planned = plan(&p);
         assert_sane(&p, &planned, &format!("case {i} at {} r_v", d.norm() / vehicle.vertical_radius()));
         for c in &planned.candidates {
