@@ -17,9 +17,9 @@ pub const GOAL_STEP: f64 = 0.7;
 pub const MAX_SCAN_STEPS: usize = 100_000;
 
 /// Of the scanned `T`, every this many is planned in full; the ones between carry the last full
-/// plan's roots there ([`crate::solver::continuation::Carried`]). (A scan reaches its last zero within about 20 `T`, so most
-/// searches plan in full only where they start and where a type loses its carried root;
-/// BENCHMARKS.md has `examples/wind_stress` at 8, 16, 24 and 32.)
+/// plan's roots there ([`crate::solver::continuation::Carried`]). (A scan reaches its last zero
+/// within about 20 `T`, so most searches plan in full only where they start and where a type
+/// loses its carried root; BENCHMARKS.md has `examples/wind_stress` at 8, 16, 24 and 32.)
 pub const FULL_EVERY: usize = 24;
 
 /// Where the virtual goal comes within this many `r_v` of the start, a step of the scan is cut
