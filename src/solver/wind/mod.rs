@@ -285,11 +285,6 @@ impl Search<'_> {
         seed.to(&target).or_else(again).filter(|r| r.kind == kind)
     }
 
-    /// The scanned `T` of this search ([`grid::times`]).
-    fn times(&self) -> impl Iterator<Item = Scanned> + use<> {
-        grid::times(self.problem, self.v, self.w)
-    }
-
     /// Steps 2 to 4 of the module: each type's first zero. With `carry`, only every
     /// [`FULL_EVERY`]-th scanned `T` is a full plan and the roots are carried between, each zero
     /// is refined along its carried branch and checked against the other carried roots
@@ -316,7 +311,7 @@ impl Search<'_> {
         let mut t_before: Option<f64> = None;
         // The scan stops when each type has its first zero: a type's zero depends only on the
         // scan up to it, so the later `T` are not planned.
-        for Scanned { t, full_every, between } in self.times() {
+        for Scanned { t, full_every, between } in grid::times(self.problem, v, self.w) {
             if done.iter().all(|d| *d) {
                 break;
             }
@@ -411,34 +406,27 @@ impl Search<'_> {
                 }
                 let root = match (previous[k], value) {
                     (Some(a), Some((fb, _))) if a.1 > 0.0 && fb <= 0.0 => {
-                        if carry {
-                            // Along the branch of the root at the first T: where it does not
-                            // change sign by `t`, another root did; where it leaves the type by
-                            // `t` (an arc passing a half turn), it may reach zero before its
-                            // edge, looked for as where a type vanishes; else another root did.
-                            let refined = match self.carry(t, &a.2, &a.2, kind) {
-                                Some(rb) if rb.length - v * t <= 0.0 => {
-                                    self.refine_carried(kind, a, (t, rb.length - v * t, rb))?
+                        // Along the branch of the root at the first T. Where it leaves the type
+                        // by `t` (an arc passing a half turn) or does not get there, it may reach
+                        // zero before its edge, looked for as where a type vanishes. Else, with
+                        // continuation, the zero is refined along the branch if it changes sign
+                        // by `t` (if not, another root did); by full plans, the refinement takes
+                        // the shortest root of the type, which can change sign more than once.
+                        let moved = self.carry(t, &a.2, &a.2, kind);
+                        let edge = match moved {
+                            None => self.before_vanishing_carried(kind, a, t)?.flatten(),
+                            Some(_) => None,
+                        };
+                        match (edge, moved) {
+                            (Some(root), _) => Some(root),
+                            (None, Some(rb)) if carry && rb.length - v * t <= 0.0 => {
+                                match self.refine_carried(kind, a, (t, rb.length - v * t, rb))? {
+                                    Some(root) => Some(root),
+                                    None => return Ok(None),
                                 }
-                                Some(_) => None,
-                                None => self.before_vanishing_carried(kind, a, t)?.flatten(),
-                            };
-                            match refined {
-                                Some(root) => Some(root),
-                                None => return Ok(None),
                             }
-                        } else {
-                            // By full plans; first, as above, where the branch of the root at the
-                            // first T leaves the type by `t`, its zero before the edge (the
-                            // shortest root of the type between can have several).
-                            let edge = match self.carry(t, &a.2, &a.2, kind) {
-                                None => self.before_vanishing_carried(kind, a, t)?.flatten(),
-                                Some(_) => None,
-                            };
-                            match edge {
-                                Some(root) => Some(root),
-                                None => self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?,
-                            }
+                            (None, _) if carry => return Ok(None),
+                            (None, _) => self.refine(kind, (a.0, a.1, None), (t, fb, planned[k]))?,
                         }
                     }
                     // The type appears already past its zero at `t`: F may be positive just
